@@ -67,6 +67,7 @@ class PerssonContact:
         self.E_r = V.positive("E_r", E_r)
         self.gamma_p = V.real("gamma_p", gamma_p, lo=0.0, hi=1.0)
         ppd = V.integer("panels_per_decade", panels_per_decade, lo=1)
+        self.panels_per_decade = ppd
         self._F = _Ftable(self.gamma_p)
         # quadrature in ln q, panels split at qr (kink of C); the first panel carries the integrable
         # 1/sqrt(q - q0) singularity of w(q) and is mapped by q = q0 + (b - q0) tau^2
