@@ -3,9 +3,14 @@
 Imports flow one way: ``studies -> meanfield -> homog``.
 
 ``persson``      multiscale contact mechanics: G(q), P(zeta), u(p) and its inverse p_cont(u)
+``gaps``         the distribution of interfacial separations P(u), <1/u>
+``flowfactors``  analytic flow / shear-stress factors (effective medium, eqs 15, 19, 20): persson_table
 ``linecontact``  macroscale mixed-lubrication line contact (Reynolds + elasticity + asperity contact)
 """
 from .linecontact import LineContact, LineContactResult, hertz_line
+from .flowfactors import PerssonFactors, effective_medium, persson_table
+from .gaps import GapDistribution, GapModel
 from .persson import PerssonContact
 
-__all__ = ["PerssonContact", "LineContact", "LineContactResult", "hertz_line"]
+__all__ = ["PerssonContact", "GapModel", "GapDistribution", "PerssonFactors", "effective_medium", "persson_table",
+           "LineContact", "LineContactResult", "hertz_line"]

@@ -99,14 +99,18 @@ def _emt_row(k, m, c, over, gamma):
     if gamma == 1.0:
         K, it = _solve_K(k, m, c, over, 0.5, 1.0)
         return K, K, 0.5, it
-    # outer root in n on (c, 1 - c): g(n) = n - 1/(1 + gamma sqrt(K_y/K_x)) rises from c - 1 to 1 - c
+    # outer root in n on (c, 1 - c): g(n) = n - 1/(1 + gamma sqrt(K_y/K_x)) rises from c - 1 to 1 - c.
+    # Illinois steps, with a bisection whenever the bracket fails to halve in two steps; converged when g
+    # vanishes to round-off or the bracket is small relative to the distance to the nearer end (n -> 0 or 1
+    # for extreme gamma, where 1 - n ~ gamma carries the physics)
     a, b = c, 1.0 - c
     ga, gb = c - 1.0, 1.0 - c
-    n = min(max(1.0 / (1.0 + gamma), a + 1e-9), b - 1e-9)
+    n = min(max(1.0 / (1.0 + gamma), a + 0.5 * (b - a) * 1e-6), b - 0.5 * (b - a) * 1e-6)
     Kx, Ky = 1.0, 1.0
     its = 0
     side = 0
-    for it in range(200):
+    width = b - a
+    for it in range(400):
         Kx, i1 = _solve_K(k, m, c, over, n, Kx if Kx > 0 else 1.0)
         Ky, i2 = _solve_K(k, m, c, over, 1.0 - n, Ky if Ky > 0 else 1.0)
         its += i1 + i2
@@ -118,7 +122,7 @@ def _emt_row(k, m, c, over, gamma):
             g = c - 1.0
         else:
             g = n - 1.0 / (1.0 + gamma * math.sqrt(Ky / Kx))
-        if abs(g) < 1e-13 or b - a < 1e-13:
+        if abs(g) < 1e-15 * max(n, 1e-300):
             return Kx, Ky, n, its
         if g > 0:
             b, gb = n, g
@@ -130,10 +134,17 @@ def _emt_row(k, m, c, over, gamma):
             if side == -1:
                 gb *= 0.5
             side = -1
-        n_new = (a * gb - b * ga) / (gb - ga)  # Illinois (regula falsi with halving)
-        if abs(n_new - n) < 1e-13:
+        if b - a <= 1e-14 * min(a + b, 2.0 - a - b):
             return Kx, Ky, n, its
-        n = n_new
+        if it % 2 == 1:
+            if b - a > 0.5 * width:
+                n = 0.5 * (a + b)
+                width = b - a
+                continue
+            width = b - a
+        n = (a * gb - b * ga) / (gb - ga)  # Illinois (regula falsi with halving)
+        if not (a < n < b):
+            n = 0.5 * (a + b)
     return -1.0, -1.0, n, its
 
 
@@ -308,8 +319,7 @@ class PerssonFactors:
         params = dict(kind="persson", psd=self.psd.parameters(), E_r=self.contact.E_r,
                       gamma_p=self.contact.gamma_p, gap_cutoff=self.gaps.gap_cutoff, shear=shear, case=case,
                       percolation_gap=uc, panels_per_decade=self.contact.panels_per_decade,
-                      bins_per_decade=self.gaps.bins_per_decade, seconds=time.perf_counter() - t0,
-                      inputs=u.tolist())
+                      bins_per_decade=self.gaps.bins_per_decade, seconds=time.perf_counter() - t0, inputs=u.tolist())
         return FactorTable(mean_gap=ubar, hrms=self.psd.hrms, columns=cols, errors=errs, D=D, case=case,
                            params=params)
 

@@ -92,8 +92,8 @@ class GapDistribution:
 def _strip_kernel(p, E, kmax, We, offs, lnw, pref, t0, dt, Ftab, gp):
     """A_k = P(zeta_k) and V_k = A_k u(zeta_k) at the panel edges, for every pressure.
 
-    We[k] = W(e_k) = int_{q0}^{e_k} q^3 C.  The separation integral from e_k runs over the nodes
-    offs[k]:offs[k+1] of the flat arrays lnw = ln w(q, zeta_k) and pref = sqrt(pi) dq q^2 C w (both
+    We[k] = W(z_k) = int_{q0}^{z_k} q^3 C at the magnification edges z_k.  The separation integral from z_k
+    runs over the nodes offs[k]:offs[k+1] of the flat arrays lnw = ln w(q, zeta_k), pref = sqrt(pi) dq q^2 C w (both
     pressure-independent, built once), so a node costs one table lookup: ln(w p_k/E) = lnw + ln(p_k/E).
     Edges k >= kmax are skipped (kmax = 1: u(p) alone, for the inversion p(u)).
     """
@@ -211,9 +211,12 @@ class GapModel:
     def _build_panels(self, psd, ppd):
         xg, wg = np.polynomial.legendre.leggauss(self.nodes)
         tau = 0.5 * (xg + 1)
-        edges = []
-        for a, b in ((psd.q0, psd.qr), (psd.qr, psd.q1)):
-            if b <= a:
+        # the first panel (= the first magnification strip, see below) is fixed at 1/6 decade whatever ppd, so
+        # that refining the quadrature converges to one definite P(u)
+        first = min(psd.q0 * 10 ** (1 / 6), psd.qr)
+        edges = [psd.q0]
+        for a, b in ((first, psd.qr), (psd.qr, psd.q1)):
+            if b <= a * (1 + 1e-12):
                 continue
             n = max(1, math.ceil(math.log10(b / a) * ppd))
             e = np.exp(np.linspace(math.log(a), math.log(b), n + 1))
@@ -235,35 +238,52 @@ class GapModel:
         lq = 0.5 * np.log(hi / lo)[:, None] * xg + 0.5 * np.log(hi * lo)[:, None]
         qs = np.exp(lq)
         ws = 0.5 * np.log(hi / lo)[:, None] * wg * qs
-        # mapped nodes: q = e_j + (e_{j+1} - e_j) tau^2 absorbs the 1/sqrt(q - e_j) of w(q, zeta_j)
-        span = (hi - lo)[:, None]
-        qm = lo[:, None] + span * tau ** 2
-        wm = 0.5 * wg * 2 * span * tau
         panelW = sub_integral(lo, hi, 3)
         We = np.concatenate([[0.0], np.cumsum(panelW)])
         Wrs = sub_integral(np.repeat(lo[:, None], xg.size, 1), qs, 3)
-        Wrm = sub_integral(np.repeat(lo[:, None], xg.size, 1), qm, 3)
-        # unresolved roughness h_rms(zeta)^2 = 2 pi int_{zeta q0}^{q1} q C dq at strip midpoints (geometric)
+        Cs = C(qs)
         panelQ = sub_integral(lo, hi, 1)
-        above = np.concatenate([np.cumsum(panelQ[::-1])[::-1], [0.0]])  # int from e_j to q1
-        mids = np.sqrt(lo * hi)
-        self._sig = np.sqrt(np.maximum(2 * math.pi * (above[:-1] - sub_integral(lo, mids, 1)), 0.0))
-        self.zeta = e / psd.q0
-        # flat node lists of the separation integral from each edge e_k: the mapped nodes of panel k,
-        # then the standard nodes of panels k+1..K-1, with W measured from e_k
-        Cs, Cm = C(qs), C(qm)
+        Qe = np.concatenate([[0.0], np.cumsum(panelQ)])  # int_{q0}^{e_j} q C dq
+        # magnification strips = wavenumber panels (uniform in ln zeta).  Not finer below the first panel: at
+        # zeta - 1 << 1 no roughness is resolved yet, but P(zeta) = erf(p / (E_r sqrt(pi W))) still falls there
+        # (W ~ zeta - 1); resolving that fall spreads the strip centres u1 = u(p/A) + h/alpha and broadens the
+        # small-load P(u) to variance (1 + 1/alpha^2) h_rms^2 (measured 1.19 h_rms^2 with edges graded down to
+        # zeta - 1 = 1e-9), which would break the exact Gaussian limit.  One strip for the first 1/6 decade
+        # lumps it: the area that leaves contact there gets its exact mean separation and width h_rms.
+        z = np.array(e, dtype=float)
+        z[-1] = e[-1]
+        Kz = z.size - 1
+        pan = np.clip(np.searchsorted(e, z, side="right") - 1, 0, K - 1)  # panel holding each edge
+        Wz = We[pan] + sub_integral(e[pan], z, 3)
+        Wz[0] = 0.0
+        Wz[-1] = We[-1]
+        # unresolved roughness h_rms(zeta)^2 = 2 pi int_{zeta q0}^{q1} q C dq at strip midpoints (geometric)
+        zl, zh = z[:-1], z[1:]
+        zm = np.sqrt(zl * zh)
+        pm = pan[:-1]
+        Qm = Qe[pm] + sub_integral(e[pm], zm, 1)
+        self._sig = np.sqrt(np.maximum(2 * math.pi * (Qe[-1] - Qm), 0.0))
+        self.zeta = z / psd.q0
+        # flat node lists of the separation integral from each edge z_k: sqrt-mapped nodes on [z_k, end of its
+        # panel] (q = z + span tau^2 absorbs the 1/sqrt(q - z) of w(q, zeta_k)), then the standard nodes of the
+        # later panels, with W measured from z_k
         lnw, pref, offs = [], [], [0]
-        for k in range(K):
-            Wk = np.concatenate([Wrm[k], ((We[k + 1:K] - We[k])[:, None] + Wrs[k + 1:]).ravel()])
-            qk = np.concatenate([qm[k], qs[k + 1:].ravel()])
-            wk = np.concatenate([wm[k], ws[k + 1:].ravel()])
-            ck = np.concatenate([Cm[k], Cs[k + 1:].ravel()])
+        for k in range(Kz):
+            j = pan[k]
+            span = e[j + 1] - z[k]
+            qm = z[k] + span * tau ** 2
+            wm = 0.5 * wg * 2 * span * tau
+            Wm = sub_integral(np.full(qm.size, z[k]), qm, 3)
+            Wk = np.concatenate([Wm, (We[j + 1:K, None] + Wrs[j + 1:] - Wz[k]).ravel()])
+            qk = np.concatenate([qm, qs[j + 1:].ravel()])
+            wk = np.concatenate([wm, ws[j + 1:].ravel()])
+            ck = np.concatenate([C(qm), Cs[j + 1:].ravel()])
             w = 1.0 / np.sqrt(math.pi * Wk)
             lnw.append(np.log(w))
             pref.append(_SQRT_PI * wk * qk ** 2 * ck * w)
             offs.append(offs[-1] + w.size)
-        self._args = (We, np.array(offs, dtype=np.int64), np.concatenate(lnw), np.concatenate(pref))
-        self.K = K
+        self._args = (Wz, np.array(offs, dtype=np.int64), np.concatenate(lnw), np.concatenate(pref))
+        self.K = Kz
 
     def _strips(self, pressure, kmax=None):
         F = self.contact._F

@@ -3,7 +3,8 @@
 1. the paper's three reference surfaces (gamma = 0.1, 1, 10) with their statistics (HDF5 + PNG);
 2. numerical flow and shear-stress factor tables for the same three Tripp numbers (contact load paths +
    Reynolds cell problems; HDF5 + PNG);
-3. Stribeck curves of a rubber cylinder with those tables (paper Fig. 1 scenario, declared speed range).
+3. Stribeck curves of a rubber cylinder with those tables (paper Fig. 1 scenario, declared speed range);
+4. Persson's analytic factors for the PSD families of the paper's Fig. 4 (Figs. 5-8).
 Finished tasks are reused when the job is run again.
 """
 from __future__ import annotations
@@ -13,7 +14,7 @@ import time
 
 import numpy as np
 
-from . import anisotropy_factors, reference_surfaces
+from . import anisotropy_factors, persson_factors, reference_surfaces
 
 
 def main(argv=None):
@@ -48,6 +49,15 @@ def main(argv=None):
         k = int(np.argmin(c["mu"]))
         print(f"  gamma = {g:4g}: mu from {c['mu'][0]:.3f} to {c['mu'][-1]:.3f}, minimum {c['mu'][k]:.3f} at "
               f"{c['speed'][k]:.3g} m/s; balance (eq 31) <= {c['balance'].max():.1e}")
+    t3 = time.perf_counter()
+    pstore = persson_factors.run(args.out, log=lambda *a: None)
+    print(f"Persson factors, paper Figs. 5-8 ({len(persson_factors.FAMILIES)} spectra) -> {pstore}, "
+          f"{args.out}/fig5..fig8 ({time.perf_counter() - t3:.1f} s)")
+    ref = persson_factors.load(pstore)["reference"]
+    i = int(np.argmin(np.abs(ref.u_over_h - 1.0)))
+    print(f"  reference PSD at u/h_rms = {ref.u_over_h[i]:.2f}: phi_p = {ref.phi_p_xx[i]:.3f}, "
+          f"phi_f = {ref.phi_f[i]:.3f}, phi_fs = {ref.phi_fs[i]:.3f}, phi_fp = {ref.phi_fp[i]:.3f}, "
+          f"A/A0 = {ref.area_fraction[i]:.4f}, p = {ref.p_cont[i]:.3g} Pa")
     print(f"done in {time.perf_counter() - t0:.1f} s")
 
 
