@@ -118,9 +118,9 @@ def plot(res, path):
         ax[1].plot(x, r["area_ratio"], "o-", color=c, label=f"γ = {g:g}")
         for a, k in zip(ax[2:], names):
             a.errorbar(x, num.columns[k], yerr=num.error(k), fmt="o", color=c, ms=4, label=f"numerical γ = {g:g}")
-            a.plot(x, emt.columns[k], "-", color=c, label="EMT")
+            a.plot(emt.u_over_h, emt.columns[k], "-", color=c, label="EMT")
             if k in ("phi_fs", "phi_fp"):
-                a.plot(x, pap.columns[k], ":", color=c, label="eqs 19/20")
+                a.plot(pap.u_over_h, pap.columns[k], ":", color=c, label="eqs 19/20")
             a.set_title(k)
     ax[0].set_title("u(p): analytic / numerical")
     ax[1].set_title("A/A0 (p): analytic / numerical")
