@@ -211,23 +211,31 @@ class FactorTable:
 def _row(f, p_cont):
     return dict(p_cont=p_cont, area_fraction=f.area_fraction, phi_s=f.phi_s, phi_f=f.phi_f, phi_fs=f.phi_fs,
                 phi_fp=f.phi_fp, phi_p_xx=f.phi_p[0, 0], phi_p_yy=f.phi_p[1, 1],
-                phi_p_xy=0.5 * (f.phi_p[0, 1] + f.phi_p[1, 0]), perc_x=float(f.percolates[0]),
+                phi_p_xy=(0.5 * (f.phi_p[0, 1] + f.phi_p[1, 0]) if np.isfinite(f.phi_p[0, 1]) else f.phi_p[1, 0]),
+                perc_x=float(f.percolates[0]),
                 perc_y=float(f.percolates[1]), mean_gap=f.mean_gap)
 
 
 def factor_table(psd: SelfAffinePSD, *, E_r=None, pressures=None, separations=None, shape, size, realizations=1,
                  seed=0, case="A", truncate=False, rigid=False, gap_cutoff=None, contact_tol=None,
-                 progress=None) -> FactorTable:
+                 progress=None, directions=("x", "y")) -> FactorTable:
     """Numerical factor table of a PSD: contact load path + Reynolds cell problems per realization.
 
     Elastic mode (default): ``pressures`` (Pa, nominal contact pressure) with ``E_r`` (Pa); each
     realization runs one warm-started contact load path.  Rigid mode (``rigid=True``): ``separations``
     (m) are *nominal* separations d of the mean planes, gap ``u = max(d - h, 0)`` (Patir-Cheng's setting).
     Rows are averaged over realizations (mean separations too); ``*_err`` are standard errors of the mean.
+    ``directions=("x",)`` skips the y cell problems (half the Reynolds work) for statistically isotropic
+    roughness; phi_p_yy then repeats phi_p_xx (equal in expectation) and ``params["directions"]`` says so.
     """
     if not isinstance(psd, SelfAffinePSD):
         raise ValueError(f"psd must be a SelfAffinePSD, got {type(psd).__name__}")
     R = V.integer("realizations", realizations, lo=1)
+    directions = tuple(directions)
+    if "x" not in directions or not set(directions) <= {"x", "y"}:
+        raise ValueError(f"directions = {directions!r}; allowed: ('x', 'y') or ('x',)")
+    if directions == ("x",) and psd.tripp != 1.0:
+        raise ValueError(f"directions = ('x',) needs isotropic roughness (tripp = 1), got tripp = {psd.tripp}")
     if rigid:
         if separations is None:
             raise ValueError("rigid=True needs separations (nominal mean-plane separations, m)")
@@ -248,7 +256,7 @@ def factor_table(psd: SelfAffinePSD, *, E_r=None, pressures=None, separations=No
         if rigid:
             for i, d in enumerate(xs):
                 gap = np.maximum(d - (s.heights - s.heights.mean()), 0.0)
-                f = cell_factors(gap, s.size, hrms=s.hrms(), case=case, gap_cutoff=gap_cutoff)
+                f = cell_factors(gap, s.size, hrms=s.hrms(), case=case, gap_cutoff=gap_cutoff, directions=directions)
                 rows[i][k] = _row(f, float("nan"))
         else:
             solver = ContactSolver(s.heights, s.size, E_r=E_r, tol=contact_tol)
@@ -259,7 +267,7 @@ def factor_table(psd: SelfAffinePSD, *, E_r=None, pressures=None, separations=No
                     raise ValueError(f"pressures[{i}] = {p:.4g} Pa gives complete contact (no fluid left); use "
                                      f"pressures below {float(solver.full_contact_pressure(0.0).max()):.4g} Pa")
                 prev = r
-                f = cell_factors(r, hrms=s.hrms(), case=case, gap_cutoff=gap_cutoff)
+                f = cell_factors(r, hrms=s.hrms(), case=case, gap_cutoff=gap_cutoff, directions=directions)
                 rows[i][k] = _row(f, p)
                 if progress is not None:
                     progress(k, i)
@@ -272,8 +280,11 @@ def factor_table(psd: SelfAffinePSD, *, E_r=None, pressures=None, separations=No
         errs[key] = a.std(axis=1, ddof=1) / math.sqrt(R) if R > 1 else np.zeros(len(xs))
     mean_gap = cols.pop("mean_gap")
     errs.pop("mean_gap")
+    if directions == ("x",):
+        cols["phi_p_yy"], errs["phi_p_yy"] = cols["phi_p_xx"].copy(), errs["phi_p_xx"].copy()
+        cols["perc_y"], errs["perc_y"] = cols["perc_x"].copy(), errs["perc_x"].copy()
     params = dict(psd=psd.parameters(), E_r=E_r, shape=list(shape), size=list(size), realizations=R, seed=seed,
-                  case=case, rigid=rigid, truncate=truncate, gap_cutoff=gap_cutoff,
+                  case=case, rigid=rigid, truncate=truncate, gap_cutoff=gap_cutoff, directions=list(directions),
                   seconds=time.perf_counter() - t0, inputs=list(xs))
     return FactorTable(mean_gap=mean_gap, hrms=hrms, columns=cols, errors=errs, D=float(np.mean(Ds)), case=case,
                        params=params)

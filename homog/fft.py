@@ -52,11 +52,13 @@ class RealFFT2:
         per job and leaves the other core to the next job).
     backend : {"auto", "pyfftw", "numpy"}
     effort : str
-        FFTW planner flag; ``FFTW_MEASURE`` costs a one-off planning time
-        (about a second at 2048^2) and pays back within a few transforms.
+        FFTW planner flag.  Default ``FFTW_ESTIMATE``: the plan depends only on the shape, so a result
+        is reproducible bit-for-bit in every process.  ``FFTW_MEASURE`` picks the plan by timing -- 6 %
+        (1024^2) to 25 % (256^2) faster per transform pair here, but two processes can pick different
+        plans and differ in the last bits (measured: four runs of one seeded factor table, four hashes).
     """
 
-    def __init__(self, shape, *, threads: int = 1, backend: str = "auto", effort: str = "FFTW_MEASURE"):
+    def __init__(self, shape, *, threads: int = 1, backend: str = "auto", effort: str = "FFTW_ESTIMATE"):
         nx = V.integer("shape[0]", shape[0], lo=1)
         ny = V.integer("shape[1]", shape[1], lo=1)
         self.shape = (nx, ny)
@@ -168,7 +170,7 @@ def hermitian_weights(shape) -> np.ndarray:
     return np.broadcast_to(w[None, :], (nx, ny // 2 + 1))
 
 
-def r2c(real_in: np.ndarray, spec_out: np.ndarray, *, threads: int = 1, effort: str = "FFTW_MEASURE"):
+def r2c(real_in: np.ndarray, spec_out: np.ndarray, *, threads: int = 1, effort: str = "FFTW_ESTIMATE"):
     """A zero-copy planned transform ``spec_out <- rfft2(real_in)`` on caller-owned arrays.
 
     Returns a callable with no arguments.  Arrays must be C-contiguous; with
@@ -185,7 +187,7 @@ def r2c(real_in: np.ndarray, spec_out: np.ndarray, *, threads: int = 1, effort: 
     return run
 
 
-def c2r(spec_in: np.ndarray, real_out: np.ndarray, *, threads: int = 1, effort: str = "FFTW_MEASURE"):
+def c2r(spec_in: np.ndarray, real_out: np.ndarray, *, threads: int = 1, effort: str = "FFTW_ESTIMATE"):
     """A zero-copy planned transform ``real_out <- N * irfft2(spec_in)`` (**unnormalised**;
     ``spec_in`` is destroyed).  Fold 1/N into whatever multiplies the spectrum."""
     n = real_out.size

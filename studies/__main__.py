@@ -4,7 +4,10 @@
 2. numerical flow and shear-stress factor tables for the same three Tripp numbers (contact load paths +
    Reynolds cell problems; HDF5 + PNG);
 3. Stribeck curves of a rubber cylinder with those tables (paper Fig. 1 scenario, declared speed range);
-4. Persson's analytic factors for the PSD families of the paper's Fig. 4 (Figs. 5-8).
+4. Persson's analytic factors for the PSD families of the paper's Fig. 4 (Figs. 5-8);
+5. the shipped scenes ``studies/scenes/flow_factors.toml`` (numerical vs analytic factors, Figs. 5, 6, 8)
+   and ``stribeck_analytic.toml`` (Stribeck curves on analytic factors, Figs. 1, 9) through the batch runner
+   (local process pool, 2 workers).
 Finished tasks are reused when the job is run again.
 """
 from __future__ import annotations
@@ -58,6 +61,19 @@ def main(argv=None):
     print(f"  reference PSD at u/h_rms = {ref.u_over_h[i]:.2f}: phi_p = {ref.phi_p_xx[i]:.3f}, "
           f"phi_f = {ref.phi_f[i]:.3f}, phi_fs = {ref.phi_fs[i]:.3f}, phi_fp = {ref.phi_fp[i]:.3f}, "
           f"A/A0 = {ref.area_fraction[i]:.4f}, p = {ref.p_cont[i]:.3g} Pa")
+    from pathlib import Path
+
+    from .plots import plot
+    from .runner import make_executor, run
+    from .scene import load_scene
+
+    for name in ("flow_factors", "stribeck_analytic"):
+        t4 = time.perf_counter()
+        scene = load_scene(Path(__file__).parent / "scenes" / f"{name}.toml")
+        with make_executor("local", workers=2) as ex:
+            store = run(scene, args.out, executor=ex, log=lambda *a: None)
+        figs = plot(store, args.out)
+        print(f"scene {name}: {store}, {', '.join(p.name for p in figs)} ({time.perf_counter() - t4:.1f} s)")
     print(f"done in {time.perf_counter() - t0:.1f} s")
 
 

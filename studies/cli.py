@@ -2,8 +2,13 @@
 
 Examples::
 
-    homog run --out results            # the default study (same as python -m studies)
-    homog show results/anisotropy_factors.h5
+    homog run --out results                                   # the default main job (python -m studies)
+    homog plan studies/scenes/flow_factors.toml               # what would run, be reused, cost
+    homog run studies/scenes/flow_factors.toml --out results  # run a scene (local process pool)
+    homog run SCENE.toml --executor dask tcp://host:8786      # on a dask cluster
+    homog run SCENE.toml --shard 0/4                          # one of four job-array shards
+    homog show results/flow_factors.h5                        # summary of a store
+    homog plot results/flow_factors.h5                        # its figures
 """
 from __future__ import annotations
 
@@ -40,24 +45,91 @@ def _show(path) -> int:
     return 0
 
 
+def _shard(text):
+    try:
+        i, n = (int(x) for x in text.split("/"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"--shard {text!r}: expected i/n with integers, e.g. 0/4") from None
+    if not 0 <= i < n:
+        raise argparse.ArgumentTypeError(f"--shard {text!r}: need 0 <= i < n")
+    return i, n
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="homog", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = ap.add_subparsers(dest="cmd", required=True)
-    run = sub.add_parser("run", help="run the default study (reference surfaces + factor tables)",
-                         description="Run the default study; finished tasks in OUT are reused.\n\n"
-                                     "Example: homog run --out results",
-                         formatter_class=argparse.RawDescriptionHelpFormatter)
-    run.add_argument("--out", default="results")
-    run.add_argument("--n", type=int, default=1024)
-    run.add_argument("--factor-grid", type=int, default=192)
-    show = sub.add_parser("show", help="summarise an HDF5 store",
-                          description="Example: homog show results/anisotropy_factors.h5")
+    raw = argparse.RawDescriptionHelpFormatter
+    run = sub.add_parser("run", help="run a scene (or, without one, the default main job)", formatter_class=raw,
+                         description="Run a scene: plan, run the pending tasks, merge the study store.\n"
+                                     "Finished tasks in OUT are reused; a killed run resumes.\n\n"
+                                     "Examples:\n"
+                                     "  homog run studies/scenes/flow_factors.toml --out results\n"
+                                     "  homog run studies/scenes/flow_factors.toml --executor dask tcp://head:8786\n"
+                                     "  homog run SCENE.toml --shard 3/8 --executor serial   # one SLURM array task\n"
+                                     "  homog run SCENE.toml                                # then: merge\n"
+                                     "  homog run --out results                             # the default main job")
+    run.add_argument("scene", nargs="?", help="scene file (TOML); omitted: the default main job")
+    run.add_argument("--out", default="results", help="output folder (default: results)")
+    run.add_argument("--executor", nargs="+", default=["local"], metavar=("KIND", "ADDRESS"),
+                     help="local (process pool, default) | serial | dask [SCHEDULER_ADDRESS]")
+    run.add_argument("--workers", type=int, default=None, help="workers of the local pool / LocalCluster (default 2)")
+    run.add_argument("--shard", type=_shard, default=None, help="i/n: run every n-th task from i (job arrays)")
+    run.add_argument("--n", type=int, default=1024, help="(main job) surface grid")
+    run.add_argument("--factor-grid", type=int, default=192, help="(main job) grid of the factor cells")
+    pl = sub.add_parser("plan", help="print what a scene would run, reuse and cost", formatter_class=raw,
+                        description="Example: homog plan studies/scenes/flow_factors.toml --out results")
+    pl.add_argument("scene")
+    pl.add_argument("--out", default="results")
+    show = sub.add_parser("show", help="summarise an HDF5 store", formatter_class=raw,
+                          description="Example: homog show results/flow_factors.h5")
     show.add_argument("store")
+    plot = sub.add_parser("plot", help="draw the figures of a store", formatter_class=raw,
+                          description="Example: homog plot results/flow_factors.h5 --out figures")
+    plot.add_argument("store")
+    plot.add_argument("--out", default=None, help="folder for the PNGs (default: next to the store)")
     args = ap.parse_args(argv)
-    if args.cmd == "run":
+    if args.cmd == "run" and args.scene is None:
         from .__main__ import main as study_main
 
         study_main(["--out", args.out, "--n", str(args.n), "--factor-grid", str(args.factor_grid)])
+        return 0
+    if args.cmd in ("run", "plan"):
+        from .runner import make_executor, plan, run as run_scene
+        from .scene import load_scene
+
+        try:
+            scene = load_scene(args.scene)
+        except ValueError as e:
+            print(f"homog: {e}", file=sys.stderr)
+            return 2
+        if args.cmd == "plan":
+            print(plan(scene, args.out).describe())
+            return 0
+        kind, address = args.executor[0], (args.executor[1] if len(args.executor) > 1 else None)
+        if kind not in ("local", "serial", "dask") or len(args.executor) > 2 or (address and kind != "dask"):
+            print(f"homog: --executor {' '.join(args.executor)!r}: use local | serial | dask [ADDRESS]",
+                  file=sys.stderr)
+            return 2
+        from .runner import StudyError
+
+        try:
+            with make_executor(kind, address=address, workers=args.workers) as ex:
+                store = run_scene(scene, args.out, executor=ex, shard=args.shard)
+        except StudyError as e:
+            print(f"homog: {e}", file=sys.stderr)
+            return 1
+        if store is not None:
+            from .plots import plot as plot_store
+
+            for p in plot_store(store, args.out):
+                print(f"figure -> {p}")
+            print(f"store -> {store}")
+        return 0
+    if args.cmd == "plot":
+        from .plots import plot as plot_store
+
+        for p in plot_store(args.store, args.out):
+            print(p)
         return 0
     return _show(args.store)
 

@@ -1,0 +1,128 @@
+"""Figures of a scene store (``homog plot STORE.h5``): what is drawn follows what the store holds.
+
+* factor tables -> ``<name>_flow.png`` (phi_p, 1 + phi_s h_rms/u: paper Fig. 5), ``<name>_shear.png``
+  (phi_f, phi_fs: Fig. 6), ``<name>_phi_fp.png`` (Fig. 8); numerical points with standard-error bars,
+  analytic lines, one colour per variant;
+* Stribeck curves -> ``<name>_stribeck.png``: friction coefficient and its parts, and the minimum film,
+  against the sliding speed on log axes (Figs. 1, 9, 10, 18-23).
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+from homog.factors import FactorTable
+
+
+def _groups(store, names):
+    """Panels as in the paper: amplitude and cut-offs | Hurst exponent | Tripp number; the unchanged base
+    spectrum appears in each."""
+    import json
+
+    with h5py.File(store, "r") as f:
+        scene = json.loads(f.attrs["scene"]) if "scene" in f.attrs else {}
+    changes = scene.get("variants", {})
+    panel = {}
+    for v in names:
+        ch = set(changes.get(v, {}))
+        panel[v] = None if not ch else "Tripp number" if "tripp" in ch else "Hurst exponent" if "hurst" in ch \
+            else "h_rms, q0, q1"
+    titles = [t for t in ("h_rms, q0, q1", "Hurst exponent", "Tripp number") if t in panel.values()] or ["all"]
+    return {t: [v for v in names if panel[v] in (t, None) or t == "all"] for t in titles}
+
+
+def _load(store):
+    out = {}
+    with h5py.File(store, "r") as f:
+        name = str(f.attrs.get("study", Path(store).stem))
+        for v in f:
+            g = f[v]
+            d = {}
+            for k in ("numerical", "analytic"):
+                if k in g:
+                    d[k] = FactorTable.from_hdf5(g[k])
+            if "stribeck" in g:
+                d["stribeck"] = {k: g["stribeck"][k][()] for k in g["stribeck"]}
+            out[v] = d
+    return name, out
+
+
+def plot(store, out_dir=None) -> list:
+    """Draw every figure the store supports into ``out_dir`` (default: next to the store); returns paths."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    store = Path(store)
+    out_dir = Path(out_dir) if out_dir is not None else store.parent
+    out_dir.mkdir(parents=True, exist_ok=True)
+    name, data = _load(store)
+    colors = {v: f"C{i % 10}" for i, v in enumerate(data)}
+    paths = []
+    if any("numerical" in d or "analytic" in d for d in data.values()):
+        panels = (("flow", [("phi_p_xx", "φp", "-"), ("phi_s", "1 + φs h_rms/ū", "--")], "linear", "Fig. 5"),
+                  ("shear", [("phi_f", "φf", "-"), ("phi_fs", "φfs", "--")], "log", "Fig. 6"),
+                  ("phi_fp", [("phi_fp", "φfp", "-")], "linear", "Fig. 8"))
+        groups = _groups(store, list(data))
+        for tag, cols, yscale, fig_name in panels:
+            fig, axes = plt.subplots(1, len(groups), figsize=(5.2 * len(groups), 4.6), squeeze=False)
+            for ax, (title, names) in zip(axes[0], groups.items()):
+                for v in names:
+                    d, c = data[v], colors[v]
+                    for k, lab, ls in cols:
+                        def y(t, k=k):
+                            return 1 + t.phi_s / t.u_over_h if k == "phi_s" else t.columns[k]
+
+                        if "analytic" in d:
+                            t = d["analytic"]
+                            ax.plot(t.u_over_h, y(t), ls=ls, color=c, label=f"{lab} {v}")
+                        if "numerical" in d:
+                            t = d["numerical"]
+                            err = t.error(k) / (t.u_over_h if k == "phi_s" else 1.0)
+                            ax.errorbar(t.u_over_h, y(t), yerr=err, fmt="o" if ls == "-" else "s", mfc="none",
+                                        ms=5, color=c, capsize=2)
+                ax.set_xscale("log")
+                lo, hi = ax.get_ylim()
+                # ridges along the flow make the cells' phi_p run to ~10: a linear axis would flatten the rest
+                ax.set_yscale("symlog" if yscale == "linear" and hi > 4 else yscale,
+                              **({"linthresh": 1.0} if yscale == "linear" and hi > 4 else {}))
+                ax.set_xlabel("ū / h_rms")
+                ax.set_title(title)
+                ax.grid(alpha=0.3, which="both")
+                ax.legend(fontsize=7)
+            axes[0][0].set_ylabel(", ".join(lab for _, lab, _ in cols) + ("  (dashed / squares)" if len(cols) > 1
+                                                                          else ""))
+            fig.suptitle(f"{fig_name}-type, {name}: lines Persson theory, points cell problems (± s.e.)")
+            fig.tight_layout()
+            p = out_dir / f"{name}_{tag}.png"
+            fig.savefig(p, dpi=110)
+            plt.close(fig)
+            paths.append(p)
+    if any("stribeck" in d for d in data.values()):
+        fig, ax = plt.subplots(1, 2, figsize=(12, 4.5))
+        for v, d in data.items():
+            if "stribeck" not in d:
+                continue
+            s, c = d["stribeck"], colors[v]
+            ax[0].loglog(s["speed"], s["mu"], "-o", ms=3, color=c, label=f"μ {v}")
+            for part, ls in (("adhesive", ":"), ("couette", "--")):
+                if part in s and np.any(s[part] > 0):
+                    ax[0].loglog(s["speed"], s[part], ls=ls, color=c, label=f"{part} {v}")
+            ax[1].loglog(s["speed"], s["h_min"] * 1e6, "-o", ms=3, color=c, label=v)
+        ax[0].set_xlabel("sliding speed v0 [m/s]")
+        ax[0].set_ylabel("μ (solid), contact τ1 part (dotted), Couette part (dashed)")
+        ax[1].set_xlabel("sliding speed v0 [m/s]")
+        ax[1].set_ylabel("minimum mean separation ū_min [µm]")
+        for a in ax:
+            a.grid(alpha=0.3, which="both")
+            a.legend(fontsize=7)
+        fig.suptitle(f"Stribeck curves: {name}")
+        fig.tight_layout()
+        p = out_dir / f"{name}_stribeck.png"
+        fig.savefig(p, dpi=110)
+        plt.close(fig)
+        paths.append(p)
+    return paths

@@ -1,0 +1,367 @@
+"""Plan and run a scene: tasks, executors, shards, atomic per-task files and the merged study store.
+
+Planning (``plan``) turns a scene into tasks and decides what the scene does *not* need:
+
+* isotropic variants (tripp = 1) solve no y-direction cell problems;
+* a Stribeck curve on analytic factors runs no contact solve;
+* a task whose file already exists (same content hash) is reused, never recomputed;
+* the grid and cell size come from the spectrum and the requested accuracy: ``ppw`` points per shortest
+  wavelength (8 at accuracy 0.05, scaled as accuracy^-1/2 for a second-order discretisation), cells of
+  ``cells`` roll-off wavelengths 2 pi / q0; a spectrum the grid cannot hold within ``max_grid`` is truncated
+  at the grid's Nyquist wavenumber -- for both the numerical and the analytic tables of that variant, so
+  that they compare on the same spectrum -- and the plan says so.
+
+Tasks: one per (variant, realization) for numerical factor tables (a contact load path + cell problems:
+seconds to minutes), one per variant for analytic tables and for Stribeck curves.  Each task writes its own
+HDF5 file ``OUT/tasks/<scene>/<task>-<content hash>.h5`` by write-then-rename, so workers never share a file and a
+killed run loses at most the tasks in flight.  The merge writes ``OUT/<scene>.h5`` (also atomically) from
+the task files alone; re-running after a kill, or after the last shard, resumes and merges.
+
+Executors: anything with ``submit(fn, *args) -> future`` -- ``concurrent.futures.ProcessPoolExecutor``
+(the default, ``local``), a ``dask.distributed.Client`` (``dask [ADDRESS]``), or in-process (``serial``).
+``shard=(i, n)`` runs every n-th pending task starting at i (SLURM job arrays), in a fixed order.
+"""
+from __future__ import annotations
+
+import contextlib
+import hashlib
+import json
+import math
+import os
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+from homog.factors import FactorTable
+from homog.io import atomic_h5, provenance
+
+from .scene import Scene
+
+__all__ = ["Task", "Plan", "StudyError", "plan", "run", "execute", "grid_for", "merge", "make_executor"]
+
+
+class StudyError(RuntimeError):
+    """Some tasks of a study failed; ``failed`` lists (task id, exception).  Finished tasks stay on disk."""
+
+    def __init__(self, message, *, failed):
+        self.failed = list(failed)
+        super().__init__(message)
+
+# measured cost model (this machine, one core): contact load path + x/y cell problems at 256^2 ~ 0.45 s per load;
+# scaled as n^2 log n; analytic table ~0.1 s; Stribeck ~0.7 s per speed at 201 nodes
+_SECONDS_PER_LOAD_256 = 0.45
+
+
+def grid_for(psd, *, accuracy, max_grid, cells=1):
+    """(n, L, q1_used): grid points per side, cell size (m), the wavenumber cut-off the grid holds."""
+    ppw = math.ceil(8 * math.sqrt(0.05 / accuracy))
+    L = cells * 2 * math.pi / psd.q0
+    n = ppw * L * psd.q1 / (2 * math.pi)
+    n = max(16, int(2 * math.ceil(n / 2)))
+    q1 = psd.q1
+    if n > max_grid:
+        n = int(max_grid)
+        q1 = 2 * math.pi * n / (ppw * L)
+    return n, L, q1
+
+
+@dataclass
+class Task:
+    id: str
+    kind: str          # "numerical" | "analytic" | "stribeck"
+    variant: str
+    payload: dict      # everything the worker needs (plain data: picklable, hashable as JSON)
+    cost: float        # estimated seconds
+    path: Path
+    done: bool = False
+
+    @property
+    def key(self) -> str:
+        return hashlib.sha256(json.dumps(self.payload, sort_keys=True, default=str).encode()).hexdigest()[:12]
+
+
+@dataclass
+class Plan:
+    scene: Scene
+    out: Path
+    tasks: list
+    notes: list
+
+    @property
+    def pending(self):
+        return [t for t in self.tasks if not t.done]
+
+    def describe(self) -> str:
+        lines = [f"scene {self.scene.name!r} (hash {self.scene.hash}) -> {self.out / (self.scene.name + '.h5')}"]
+        lines += [f"  note: {n}" for n in self.notes]
+        by = {}
+        for t in self.tasks:
+            by.setdefault(t.kind, []).append(t)
+        for kind, ts in by.items():
+            todo = [t for t in ts if not t.done]
+            lines.append(f"  {kind:10s} {len(ts):4d} tasks, {len(ts) - len(todo):4d} reused, {len(todo):4d} to run, "
+                         f"~{sum(t.cost for t in todo):.0f} s")
+        total = sum(t.cost for t in self.pending)
+        lines.append(f"  total: {len(self.pending)} tasks to run, estimated {total:.0f} s of one core")
+        return "\n".join(lines)
+
+
+def _task_dir(scene, out):
+    # one folder per scene name; a task's own content hash decides reuse, so editing the Stribeck speeds
+    # of a scene does not recompute its factor tables
+    return Path(out) / "tasks" / scene.name
+
+
+def plan(scene: Scene, out) -> Plan:
+    """The tasks of a scene, which of them are already done, and what was skipped."""
+    out = Path(out)
+    tdir = _task_dir(scene, out)
+    tasks, notes = [], []
+    f = scene.factors
+    for v in scene.variants:
+        psd = scene.psd_of(v)
+        q1_used = psd.q1
+        if f is not None and "numerical" in f.sources:
+            n, L, q1_used = grid_for(psd, accuracy=f.accuracy, max_grid=f.max_grid, cells=f.cells)
+            if q1_used < psd.q1:
+                notes.append(f"{v}: q1 = {psd.q1:.3g} 1/m needs more than max_grid = {f.max_grid}; truncated to "
+                             f"{q1_used:.3g} 1/m (numerical and analytic alike)")
+            directions = ["x"] if psd.tripp == 1.0 else ["x", "y"]
+            if directions == ["x"]:
+                notes.append(f"{v}: isotropic -> no y-direction cell problems")
+            for r in range(f.realizations):
+                payload = dict(kind="numerical", psd=psd.parameters(), q1=q1_used, E_r=scene.E_r, n=n, L=L,
+                               loads=f.loads.values().tolist(), seed=scene.seed + r, case=f.case,
+                               gap_cutoff=f.gap_cutoff, directions=directions)
+                cost = _SECONDS_PER_LOAD_256 * f.loads.n * (n / 256) ** 2 * math.log(n) / math.log(256)
+                tasks.append(Task(id=f"numerical/{v}/r{r}", kind="numerical", variant=v, payload=payload,
+                                  cost=cost, path=Path()))
+        if f is not None and "analytic" in f.sources:
+            payload = dict(kind="analytic", psd=psd.parameters(), q1=q1_used, E_r=scene.E_r,
+                           u_over_h=f.separations.values().tolist(), case=f.case, gap_cutoff=f.gap_cutoff,
+                           shear=f.shear)
+            tasks.append(Task(id=f"analytic/{v}", kind="analytic", variant=v, payload=payload, cost=0.2,
+                              path=Path()))
+        if scene.stribeck is not None:
+            s = scene.stribeck
+            payload = dict(kind="stribeck", psd=psd.parameters(), q1=psd.q1, E_r=scene.E_r, factors=s.factors,
+                           radius=s.radius, load=s.load, eta=s.eta, tau1=s.tau1, speeds=s.speeds.values().tolist(),
+                           nodes=s.nodes, case=s.case)
+            if s.factors == "numerical":
+                payload["needs"] = [t.id for t in tasks if t.kind == "numerical" and t.variant == v]
+                payload["q1"] = q1_used
+            else:
+                notes.append(f"{v}: Stribeck on analytic factors -> no contact solves")
+            tasks.append(Task(id=f"stribeck/{v}", kind="stribeck", variant=v, payload=payload,
+                              cost=0.7 * s.speeds.n * s.nodes / 201, path=Path()))
+    for t in tasks:
+        t.path = tdir / (t.id.replace("/", "__") + f"-{t.key}.h5")
+        t.done = t.path.exists()
+    return Plan(scene=scene, out=out, tasks=tasks, notes=sorted(set(notes)))
+
+
+# ---------------------------------------------------------------------- the worker side
+def _psd(payload):
+    from homog import SelfAffinePSD
+
+    p = SelfAffinePSD(**payload["psd"])
+    return p.truncated(q1=payload["q1"]) if payload["q1"] < p.q1 else p
+
+
+def execute(payload: dict, path: str, needs: dict | None = None) -> str:
+    """Run one task and write its file atomically; returns the path.  Top level, so any executor can ship it."""
+    from homog.factors import factor_table
+    from meanfield.flowfactors import persson_table
+    from meanfield.linecontact import LineContact
+
+    t0 = time.perf_counter()
+    kind = payload["kind"]
+    psd = _psd(payload)
+    with atomic_h5(path) as f:
+        f.attrs["task"] = json.dumps(payload, default=str)
+        if kind == "numerical":
+            tab = factor_table(psd, E_r=payload["E_r"], pressures=np.array(payload["loads"]) * payload["E_r"]
+                               * psd.rms_slope, shape=(payload["n"], payload["n"]), size=(payload["L"],) * 2,
+                               seed=payload["seed"], case=payload["case"], gap_cutoff=payload["gap_cutoff"] * psd.hrms,
+                               truncate=True, directions=tuple(payload["directions"]))
+            tab.to_hdf5(f.create_group("factors"))
+        elif kind == "analytic":
+            tab = persson_table(psd, E_r=payload["E_r"], separations=np.array(payload["u_over_h"]) * psd.hrms,
+                                case=payload["case"], gap_cutoff=payload["gap_cutoff"] * psd.hrms,
+                                shear=payload["shear"])
+            tab.to_hdf5(f.create_group("factors"))
+        else:
+            if payload["factors"] == "analytic":
+                tab = persson_table(psd, E_r=payload["E_r"], separations=np.geomspace(0.02, 8.0, 80) * psd.hrms,
+                                    case=payload["case"])
+            else:
+                tab = merge_tables([_read_table(p) for p in needs.values()])
+            lc = LineContact(radius=payload["radius"], load=payload["load"], E_r=payload["E_r"], eta=payload["eta"],
+                             tau1=payload["tau1"], factors=tab, case=payload["case"], nodes=payload["nodes"])
+            curve = lc.stribeck(np.array(payload["speeds"]))
+            g = f.create_group("stribeck")
+            units = dict(speed="m/s", h_min="m", h_central="m")
+            for k, v in curve.items():
+                if k == "results":
+                    continue
+                d = g.create_dataset(k, data=np.asarray(v, dtype=float))
+                d.attrs["units"] = units.get(k, "1")
+        f.attrs["seconds"] = time.perf_counter() - t0
+    return str(path)
+
+
+def _read_table(path) -> FactorTable:
+    with h5py.File(path, "r") as f:
+        return FactorTable.from_hdf5(f["factors"])
+
+
+def merge_tables(tables) -> FactorTable:
+    """Realizations -> one table: means and standard errors of the mean, row by row (as factor_table does)."""
+    if len(tables) == 1:
+        return tables[0]
+    R = len(tables)
+    cols, errs = {}, {}
+    for k in tables[0].columns:
+        a = np.array([t.columns[k] for t in tables])
+        cols[k] = a.mean(0)
+        errs[k] = a.std(0, ddof=1) / math.sqrt(R)
+    gaps = np.array([t.mean_gap for t in tables])
+    errs["mean_gap"] = gaps.std(0, ddof=1) / math.sqrt(R)
+    params = dict(tables[0].params, realizations=R, seeds=[t.params.get("seed") for t in tables])
+    return FactorTable(mean_gap=gaps.mean(0), hrms=float(np.mean([t.hrms for t in tables])), columns=cols,
+                       errors=errs, D=float(np.mean([t.D for t in tables])), case=tables[0].case, params=params)
+
+
+# ---------------------------------------------------------------------- driver
+class _Serial:
+    """In-process executor (no pickling; used for debugging and the kill/resume test)."""
+
+    class _Done:
+        def __init__(self, fn, args):
+            self._v = fn(*args)
+
+        def result(self):
+            return self._v
+
+    def submit(self, fn, *args):
+        return self._Done(fn, args)
+
+
+@contextlib.contextmanager
+def make_executor(kind="local", *, address=None, workers=None):
+    """``serial`` | ``local`` (process pool) | ``dask`` (``address`` of a scheduler, or a LocalCluster)."""
+    if kind == "serial":
+        yield _Serial()
+    elif kind == "local":
+        import multiprocessing as mp
+        from concurrent.futures import ProcessPoolExecutor
+
+        # spawn: workers start clean (no inherited FFTW plans or numba state from the driver)
+        with ProcessPoolExecutor(max_workers=workers or min(2, os.cpu_count() or 1),
+                                 mp_context=mp.get_context("spawn")) as ex:
+            yield ex
+    elif kind == "dask":
+        from dask.distributed import Client, LocalCluster
+
+        if address:
+            with Client(address) as c:
+                yield c
+        else:
+            with LocalCluster(n_workers=workers or 2, threads_per_worker=1, processes=True,
+                              dashboard_address=None) as cl, Client(cl) as c:
+                yield c
+    else:
+        raise ValueError(f"executor = {kind!r}; allowed: 'serial', 'local', 'dask'")
+
+
+def _progress(total, disable):
+    try:
+        from tqdm import tqdm
+
+        return tqdm(total=total, unit="task", disable=disable, file=sys.stderr)
+    except ImportError:  # progress is a nicety; the log lines carry the same information
+        return contextlib.nullcontext(type("P", (), {"update": lambda self, n=1: None})())
+
+
+def run(scene: Scene, out, *, executor=None, shard=None, log=print, progress=None) -> Path | None:
+    """Run the pending tasks (of one shard, if given), then merge when every task is done.
+
+    Returns the store path, or None when a shard finished but other shards' tasks are still missing."""
+    p = plan(scene, out)
+    log(p.describe())
+    pending = p.pending
+    if shard is not None:
+        i, n = shard
+        if not (isinstance(i, int) and isinstance(n, int) and 0 <= i < n):
+            raise ValueError(f"shard = {shard!r}; allowed: (i, n) with 0 <= i < n")
+        pending = [t for k, t in enumerate(p.tasks) if k % n == i and not t.done]
+        log(f"shard {i}/{n}: {len(pending)} tasks")
+    disable = progress is False or (progress is None and not sys.stderr.isatty())
+    stage1 = [t for t in pending if t.kind != "stribeck"]
+    stage2 = [t for t in pending if t.kind == "stribeck"]
+    ctx = make_executor("local") if executor is None else contextlib.nullcontext(executor)
+    failed = []
+    with ctx as ex, _progress(len(pending), disable) as bar:
+        for stage in (stage1, stage2):
+            futs = []
+            for t in stage:
+                needs = None
+                if "needs" in t.payload:
+                    deps = {d: next(x for x in p.tasks if x.id == d) for d in t.payload["needs"]}
+                    if not all(x.path.exists() for x in deps.values()):
+                        log(f"skip {t.id}: waits for {[d for d, x in deps.items() if not x.path.exists()]}")
+                        continue
+                    needs = {d: str(x.path) for d, x in deps.items()}
+                t.path.parent.mkdir(parents=True, exist_ok=True)
+                futs.append((t, ex.submit(execute, t.payload, str(t.path), needs)))
+            for t, fu in futs:
+                try:
+                    fu.result()
+                except Exception as e:  # one failed task must not lose the others: report, go on, fail at the end
+                    failed.append((t.id, e))
+                    log(f"FAILED {t.id}: {type(e).__name__}: {e}")
+                    bar.update(1)
+                    continue
+                t.done = True
+                with h5py.File(t.path, "r") as f:
+                    secs = float(f.attrs["seconds"])
+                log(f"done {t.id} ({secs:.1f} s) -> {t.path.name}")
+                bar.update(1)
+    if failed:
+        raise StudyError(f"{len(failed)} task(s) failed: " + "; ".join(f"{i}: {type(e).__name__}: {e}" for i, e in failed)
+                         + " (finished tasks are kept; fix and re-run to resume)", failed=failed)
+    missing = [t.id for t in p.tasks if not t.path.exists()]
+    if missing:
+        log(f"{len(missing)} task(s) not done yet (other shards?): store not written; re-run to merge")
+        return None
+    return merge(p)
+
+
+def merge(p: Plan) -> Path:
+    """Write the study store from the finished task files (atomically)."""
+    scene = p.scene
+    store = p.out / f"{scene.name}.h5"
+    with atomic_h5(store) as f:
+        f.attrs["study"] = scene.name
+        f.attrs["scene_hash"] = scene.hash
+        f.attrs["scene"] = json.dumps(scene.as_dict(), default=str)
+        f.attrs["scene_toml"] = scene.source
+        f.attrs["provenance"] = json.dumps(provenance())
+        f.attrs["seed"] = scene.seed
+        for v in scene.variants:
+            g = f.create_group(v)
+            g.attrs["psd"] = json.dumps(scene.psd_of(v).parameters())
+            num = [t for t in p.tasks if t.variant == v and t.kind == "numerical"]
+            if num:
+                merge_tables([_read_table(t.path) for t in num]).to_hdf5(g.create_group("numerical"))
+            for t in p.tasks:
+                if t.variant != v or t.kind == "numerical":
+                    continue
+                with h5py.File(t.path, "r") as src:
+                    src.copy(src["factors" if t.kind == "analytic" else "stribeck"], g,
+                             name="analytic" if t.kind == "analytic" else "stribeck")
+    return store

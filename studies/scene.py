@@ -1,0 +1,251 @@
+"""Scenes: one study configuration in a plain TOML file, validated into typed objects.
+
+A scene names a base spectrum, its variants (families of the paper's Fig. 4), the material, the factor
+sources (numerical cell problems, Persson's analytic theory, or both) and, optionally, a line contact
+(Stribeck curve).  Every key is checked: unknown keys, missing values and out-of-range numbers raise
+``ValueError`` naming the file, the key, the value and what is allowed.
+
+Example (``studies/scenes/flow_factors.toml`` has the full set)::
+
+    name = "flow_factors"
+    seed = 7
+
+    [psd]                      # homog.SelfAffinePSD keywords, SI units (1/m, m)
+    q0 = 2e3
+    qr = 8e3
+    q1 = 6.4e4
+    hurst = 0.8
+    hrms = 1e-6
+
+    [variants]                 # name = changes to [psd]; default: one variant "base"
+    "gamma_0.125" = { tripp = 0.125 }
+    "gamma_8" = { tripp = 8.0 }
+
+    [material]
+    E_r = 6.67e6               # Pa
+
+    [factors]
+    sources = ["numerical", "analytic"]
+    loads = { min = 3e-3, max = 0.3, n = 6 }        # numerical: p / (E_r rms_slope)
+    separations = { min = 0.05, max = 4.0, n = 40 }  # analytic: u / h_rms
+    realizations = 2
+    accuracy = 0.05            # discretisation target -> grid points per shortest wavelength
+
+    [stribeck]                 # optional
+    factors = "analytic"
+    radius = 2.5e-3            # m
+    load = 100.0               # N/m
+    eta = 0.1                  # Pa s
+    tau1 = 1e6                 # Pa
+    speeds = { min = 1e-3, max = 1.0, n = 15 }       # m/s
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import tomllib
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from homog import SelfAffinePSD
+
+__all__ = ["Scene", "FactorsSpec", "StribeckSpec", "load_scene", "parse_scene", "Range"]
+
+PSD_KEYS = {"q0", "qr", "q1", "hurst", "hrms", "C0", "rms_slope", "tripp", "anisotropy"}
+
+
+class SceneError(ValueError):
+    """A scene file that does not validate (a ValueError naming file, key, value and what is allowed)."""
+
+
+def _err(where, msg):
+    raise SceneError(f"{where}: {msg}")
+
+
+def _check_keys(where, table, allowed, required=()):
+    if not isinstance(table, dict):
+        _err(where, f"must be a table, got {type(table).__name__}")
+    unknown = sorted(set(table) - set(allowed))
+    if unknown:
+        _err(where, f"unknown key(s) {unknown}; allowed: {sorted(allowed)}")
+    missing = [k for k in required if k not in table]
+    if missing:
+        _err(where, f"missing key(s) {missing}")
+
+
+def _num(where, key, v, *, lo=None, hi=None, integer=False, lo_open=False):
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or (integer and not isinstance(v, int)):
+        _err(where, f"{key} = {v!r} must be {'an integer' if integer else 'a number'}")
+    if not math.isfinite(v):
+        _err(where, f"{key} = {v!r} must be finite")
+    if lo is not None and (v < lo or (lo_open and v == lo)):
+        _err(where, f"{key} = {v!r} is below the allowed range ({'>' if lo_open else '>='} {lo:g})")
+    if hi is not None and v > hi:
+        _err(where, f"{key} = {v!r} is above the allowed range (<= {hi:g})")
+    return v
+
+
+@dataclass(frozen=True)
+class Range:
+    """A geometric range: ``n`` values from ``min`` to ``max`` (both > 0)."""
+
+    min: float
+    max: float
+    n: int
+
+    def values(self) -> np.ndarray:
+        return np.geomspace(self.min, self.max, self.n)
+
+    @classmethod
+    def parse(cls, where, key, v):
+        _check_keys(f"{where}.{key}", v, ("min", "max", "n"), ("min", "max", "n"))
+        lo = _num(f"{where}.{key}", "min", v["min"], lo=0.0, lo_open=True)
+        hi = _num(f"{where}.{key}", "max", v["max"], lo=lo)
+        n = _num(f"{where}.{key}", "n", v["n"], lo=1, hi=10000, integer=True)
+        return cls(float(lo), float(hi), int(n))
+
+
+@dataclass(frozen=True)
+class FactorsSpec:
+    sources: tuple = ("numerical", "analytic")
+    loads: Range = Range(3e-3, 0.3, 6)
+    separations: Range = Range(0.05, 4.0, 40)
+    realizations: int = 2
+    accuracy: float = 0.05
+    max_grid: int = 512
+    cells: int = 1
+    case: str = "A"
+    gap_cutoff: float = 1e-3  # relative to h_rms
+    shear: str = "paper"
+
+
+@dataclass(frozen=True)
+class StribeckSpec:
+    factors: str = "analytic"
+    radius: float = 2.5e-3
+    load: float = 100.0
+    eta: float = 0.1
+    tau1: float = 1e6
+    speeds: Range = Range(1e-3, 1.0, 15)
+    nodes: int = 201
+    case: str = "A"
+
+
+@dataclass(frozen=True)
+class Scene:
+    name: str
+    psd: dict
+    variants: dict
+    E_r: float
+    factors: FactorsSpec | None
+    stribeck: StribeckSpec | None
+    seed: int = 0
+    description: str = ""
+    source: str = field(default="", compare=False)
+
+    def psd_of(self, variant) -> SelfAffinePSD:
+        return SelfAffinePSD(**{**self.psd, **self.variants[variant]})
+
+    def as_dict(self) -> dict:
+        d = asdict(self)
+        d.pop("source")
+        return d
+
+    @property
+    def hash(self) -> str:
+        """Hash of the validated content (not of the file's formatting): identifies its results."""
+        return hashlib.sha256(json.dumps(self.as_dict(), sort_keys=True, default=str).encode()).hexdigest()[:16]
+
+
+def parse_scene(data: dict, *, where="scene", source="") -> Scene:
+    """Validate a scene from a parsed TOML dict."""
+    _check_keys(where, data, ("name", "description", "seed", "psd", "variants", "material", "factors", "stribeck"),
+                ("name", "psd", "material"))
+    name = data["name"]
+    if not isinstance(name, str) or not name.replace("_", "").replace("-", "").isalnum():
+        _err(where, f"name = {name!r} must be a word of letters, digits, '_' or '-'")
+    seed = _num(where, "seed", data.get("seed", 0), lo=0, integer=True)
+    _check_keys(f"{where}.psd", data["psd"], PSD_KEYS, ("q0", "qr", "hurst"))
+    variants = data.get("variants", {"base": {}})
+    _check_keys(f"{where}.variants", variants, variants.keys())
+    if not variants:
+        _err(f"{where}.variants", "needs at least one variant")
+    for vn, ch in variants.items():
+        _check_keys(f"{where}.variants.{vn}", ch, PSD_KEYS)
+    psd = dict(data["psd"])
+    for vn in variants:  # every variant must build (SelfAffinePSD checks ranges and names the parameter)
+        try:
+            SelfAffinePSD(**{**psd, **variants[vn]})
+        except (TypeError, ValueError) as e:
+            _err(f"{where}.variants.{vn}", f"spectrum does not validate: {e}")
+    _check_keys(f"{where}.material", data["material"], ("E_r",), ("E_r",))
+    E_r = float(_num(f"{where}.material", "E_r", data["material"]["E_r"], lo=0.0, lo_open=True))
+    factors = stribeck = None
+    if "factors" in data:
+        w = f"{where}.factors"
+        f = data["factors"]
+        _check_keys(w, f, {k for k in FactorsSpec.__dataclass_fields__})
+        d = FactorsSpec()
+        src = tuple(f.get("sources", d.sources))
+        if not src or any(s not in ("numerical", "analytic") for s in src):
+            _err(w, f"sources = {list(src)!r}; allowed: a non-empty subset of ['numerical', 'analytic']")
+        case = f.get("case", d.case)
+        if case not in ("A", "B"):
+            _err(w, f"case = {case!r}; allowed: 'A', 'B'")
+        shear = f.get("shear", d.shear)
+        if shear not in ("paper", "emt"):
+            _err(w, f"shear = {shear!r}; allowed: 'paper', 'emt'")
+        factors = FactorsSpec(
+            sources=src,
+            loads=Range.parse(w, "loads", f["loads"]) if "loads" in f else d.loads,
+            separations=Range.parse(w, "separations", f["separations"]) if "separations" in f else d.separations,
+            realizations=int(_num(w, "realizations", f.get("realizations", d.realizations), lo=1, hi=1000,
+                                  integer=True)),
+            accuracy=float(_num(w, "accuracy", f.get("accuracy", d.accuracy), lo=0.005, hi=0.5)),
+            max_grid=int(_num(w, "max_grid", f.get("max_grid", d.max_grid), lo=16, hi=8192, integer=True)),
+            cells=int(_num(w, "cells", f.get("cells", d.cells), lo=1, hi=16, integer=True)),
+            case=case,
+            gap_cutoff=float(_num(w, "gap_cutoff", f.get("gap_cutoff", d.gap_cutoff), lo=0.0, hi=0.5,
+                                  lo_open=True)),
+            shear=shear)
+    if "stribeck" in data:
+        w = f"{where}.stribeck"
+        s = data["stribeck"]
+        _check_keys(w, s, {k for k in StribeckSpec.__dataclass_fields__})
+        d = StribeckSpec()
+        src = s.get("factors", d.factors)
+        if src not in ("analytic", "numerical"):
+            _err(w, f"factors = {src!r}; allowed: 'analytic', 'numerical'")
+        if src == "numerical" and (factors is None or "numerical" not in factors.sources):
+            _err(w, "factors = 'numerical' needs [factors] with 'numerical' in sources")
+        case = s.get("case", d.case)
+        if case not in ("A", "B"):
+            _err(w, f"case = {case!r}; allowed: 'A', 'B'")
+        stribeck = StribeckSpec(
+            factors=src,
+            radius=float(_num(w, "radius", s.get("radius", d.radius), lo=0.0, lo_open=True)),
+            load=float(_num(w, "load", s.get("load", d.load), lo=0.0, lo_open=True)),
+            eta=float(_num(w, "eta", s.get("eta", d.eta), lo=0.0, lo_open=True)),
+            tau1=float(_num(w, "tau1", s.get("tau1", d.tau1), lo=0.0)),
+            speeds=Range.parse(w, "speeds", s["speeds"]) if "speeds" in s else d.speeds,
+            nodes=int(_num(w, "nodes", s.get("nodes", d.nodes), lo=21, hi=20001, integer=True)),
+            case=case)
+    if factors is None and stribeck is None:
+        _err(where, "nothing to do: give [factors] and/or [stribeck]")
+    return Scene(name=name, psd=psd, variants={k: dict(v) for k, v in variants.items()}, E_r=E_r, factors=factors,
+                 stribeck=stribeck, seed=int(seed), description=str(data.get("description", "")), source=source)
+
+
+def load_scene(path) -> Scene:
+    """Read and validate a scene file (TOML)."""
+    path = Path(path)
+    if not path.is_file():
+        raise SceneError(f"scene file {str(path)!r} does not exist")
+    try:
+        data = tomllib.loads(path.read_text())
+    except tomllib.TOMLDecodeError as e:
+        raise SceneError(f"{path}: not valid TOML: {e}") from None
+    return parse_scene(data, where=str(path), source=path.read_text())

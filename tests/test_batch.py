@@ -1,0 +1,208 @@
+"""Scenes, planning, executors, shards, kill-and-resume (studies.scene, studies.runner, homog CLI)."""
+import hashlib
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+from pathlib import Path
+
+import h5py
+import numpy as np
+import pytest
+
+from studies.cli import main as cli
+from studies.runner import grid_for, make_executor, plan, run
+from studies.scene import SceneError, load_scene, parse_scene
+
+# A small but real scene: numerical tables on 64^2 cells (8 points per shortest wavelength) for an isotropic
+# and an anisotropic variant, 2 realizations, plus analytic tables and an analytic-factor Stribeck curve.
+SMALL = """
+name = "small"
+seed = 3
+
+[psd]
+q0 = 2e3
+qr = 4e3
+q1 = 1.6e4
+hurst = 0.8
+hrms = 1e-6
+
+[variants]
+iso = {}
+ridges = { tripp = 4.0 }
+
+[material]
+E_r = 6.67e6
+
+[factors]
+sources = ["numerical", "analytic"]
+loads = { min = 1e-2, max = 1e-1, n = 3 }
+separations = { min = 0.2, max = 3.0, n = 8 }
+realizations = 2
+accuracy = 0.05
+max_grid = 64
+"""
+
+
+def write_scene(tmp_path, text=SMALL, name="small.toml"):
+    p = tmp_path / name
+    p.write_text(textwrap.dedent(text))
+    return p
+
+
+def datasets(store) -> dict:
+    """Every dataset of a store by path (bit-for-bit comparison; attributes carry timings and are left out)."""
+    out = {}
+    with h5py.File(store, "r") as f:
+        f.visititems(lambda n, o: out.__setitem__(n, o[()]) if isinstance(o, h5py.Dataset) else None)
+    return out
+
+
+def assert_same_store(a, b):
+    da, db = datasets(a), datasets(b)
+    assert sorted(da) == sorted(db)
+    for k in da:
+        np.testing.assert_array_equal(da[k], db[k], err_msg=k)
+
+
+# ---------------------------------------------------------------------- scenes
+def test_scene_validation_names_key_value_and_range(tmp_path):
+    ok = load_scene(write_scene(tmp_path))
+    assert ok.name == "small" and set(ok.variants) == {"iso", "ridges"}
+    bad = {
+        "unknown key": (SMALL.replace("seed = 3", "seed = 3\ncolour = 1"), "unknown key"),
+        "missing": (SMALL.replace("[material]\nE_r = 6.67e6", "[material]"), "missing key"),
+        "range": (SMALL.replace("accuracy = 0.05", "accuracy = 2.0"), "accuracy = 2.0"),
+        "variant": (SMALL.replace("tripp = 4.0", "tripp = -4.0"), "tripp"),
+        "type": (SMALL.replace("realizations = 2", "realizations = 2.5"), "realizations"),
+        "source": (SMALL.replace('"analytic"]', '"magic"]'), "sources"),
+    }
+    for label, (text, needle) in bad.items():
+        with pytest.raises(SceneError, match=needle):
+            load_scene(write_scene(tmp_path, text, f"{label.replace(' ', '_')}.toml"))
+    with pytest.raises(SceneError, match="not valid TOML"):
+        load_scene(write_scene(tmp_path, "name = ", "broken.toml"))
+    with pytest.raises(SceneError, match="does not exist"):
+        load_scene(tmp_path / "nope.toml")
+    with pytest.raises(SceneError, match="needs \\[factors\\]"):
+        parse_scene(dict(name="x", psd=dict(q0=1e3, qr=2e3, q1=1e4, hurst=0.8, hrms=1e-6), material=dict(E_r=1e6),
+                         stribeck=dict(factors="numerical")))
+    # the shipped scenes validate
+    for p in Path("studies/scenes").glob("*.toml"):
+        load_scene(p)
+
+
+def test_plan_skips_what_the_scene_does_not_need(tmp_path):
+    sc = load_scene(write_scene(tmp_path))
+    p = plan(sc, tmp_path / "out")
+    num = {t.id: t for t in p.tasks if t.kind == "numerical"}
+    assert num["numerical/iso/r0"].payload["directions"] == ["x"]          # isotropic: no y problems
+    assert num["numerical/ridges/r0"].payload["directions"] == ["x", "y"]
+    assert num["numerical/iso/r0"].payload["n"] == 64                      # 8 points per shortest wavelength
+    # a Stribeck curve on analytic factors plans no contact solve at all
+    text = SMALL.split("[factors]")[0] + ('[stribeck]\nfactors = "analytic"\nspeeds = { min = 0.1, max = 1.0, n = 2 }'
+                                          '\nnodes = 61\n')
+    p2 = plan(load_scene(write_scene(tmp_path, text, "s.toml")), tmp_path / "out")
+    assert {t.kind for t in p2.tasks} == {"stribeck"}
+    assert "no contact solves" in p2.describe()
+    # grid from the accuracy: second order -> 4x the accuracy needs 2x the points; max_grid truncates q1
+    psd = sc.psd_of("iso")
+    assert grid_for(psd, accuracy=0.05 / 4, max_grid=4096)[0] == 128
+    n, _, q1 = grid_for(psd, accuracy=0.05 / 4, max_grid=64)
+    assert n == 64 and q1 == pytest.approx(psd.q1 / 2)
+
+
+def test_serial_run_reuses_finished_tasks(tmp_path, capsys):
+    sc = load_scene(write_scene(tmp_path))
+    out = tmp_path / "out"
+    store = run(sc, out, executor=make_executor_serial())
+    assert store.exists()
+    before = {t.path: t.path.stat().st_mtime_ns for t in plan(sc, out).tasks}
+    p = plan(sc, out)
+    assert all(t.done for t in p.tasks) and "0 tasks to run" in p.describe()
+    store2 = run(sc, out, executor=make_executor_serial())
+    assert {t.path: t.path.stat().st_mtime_ns for t in plan(sc, out).tasks} == before  # nothing recomputed
+    assert_same_store(store, store2)
+    with h5py.File(store) as f:  # provenance and units in the store
+        assert f.attrs["scene_hash"] == sc.hash and "git_commit" in f.attrs["provenance"]
+        assert f["iso/numerical/p_cont"].attrs["units"] == "Pa"
+        assert f["iso/numerical/phi_p_xx_err"].shape == (3,)  # standard errors over the 2 realizations
+
+
+def make_executor_serial():
+    from studies.runner import _Serial
+
+    return _Serial()
+
+
+@pytest.mark.slow
+def test_process_pool_dask_and_shards_give_identical_stores(tmp_path):
+    pytest.importorskip("dask.distributed")
+    sc = load_scene(write_scene(tmp_path))
+    ref = run(sc, tmp_path / "serial", executor=make_executor_serial())
+    with make_executor("local", workers=2) as ex:
+        pool = run(sc, tmp_path / "pool", executor=ex)
+    with make_executor("dask", workers=2) as client:  # a real LocalCluster with 2 worker processes
+        dsk = run(sc, tmp_path / "dask", executor=client)
+    assert_same_store(ref, pool)
+    assert_same_store(ref, dsk)
+    # SLURM-style: two shards, then the merge step (a plain re-run reuses every task)
+    out = tmp_path / "shards"
+    assert run(sc, out, executor=make_executor_serial(), shard=(0, 2)) is None  # half the tasks are missing
+    merged = run(sc, out, executor=make_executor_serial(), shard=(1, 2))        # the last shard merges
+    assert_same_store(ref, merged)
+
+
+@pytest.mark.slow
+def test_kill_and_resume_loses_nothing_and_recomputes_nothing(tmp_path):
+    scene = write_scene(tmp_path)
+    out = tmp_path / "out"
+    tdir = out / "tasks" / "small"
+    cmd = [sys.executable, "-m", "studies.cli", "run", str(scene), "--out", str(out), "--executor", "serial"]
+    env = dict(os.environ, PYTHONUNBUFFERED="1")
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, env=env)
+    t0 = time.time()
+    while time.time() - t0 < 120:
+        done = list(tdir.glob("*.h5")) if tdir.exists() else []
+        if len(done) >= 2:
+            break
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    finished = sorted(tdir.glob("*.h5"))
+    assert 2 <= len(finished) < len(plan(load_scene(scene), out).tasks), "kill came too late to test resumption"
+    stamp = {p: (p.stat().st_mtime_ns, hashlib.sha1(p.read_bytes()).hexdigest()) for p in finished}
+    assert not (out / "small.h5").exists()
+    # no half-written task file is ever visible under its final name (write-then-rename)
+    for p in finished:
+        with h5py.File(p) as f:
+            assert "seconds" in f.attrs
+    res = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=300)
+    assert res.returncode == 0, res.stderr
+    reused = sum(int(line.split("tasks,")[1].split("reused")[0]) for line in res.stdout.splitlines()
+                 if "reused" in line and "tasks," in line)
+    assert reused == len(finished)
+    for p, s in stamp.items():  # nothing finished was recomputed or touched
+        assert (p.stat().st_mtime_ns, hashlib.sha1(p.read_bytes()).hexdigest()) == s
+    clean = run(load_scene(scene), tmp_path / "clean", executor=make_executor_serial())
+    assert_same_store(clean, out / "small.h5")
+
+
+def test_cli_plan_show_plot_and_errors(tmp_path, capsys):
+    scene = write_scene(tmp_path)
+    assert cli(["plan", str(scene), "--out", str(tmp_path / "o")]) == 0
+    assert "to run" in capsys.readouterr().out
+    bad = write_scene(tmp_path, SMALL.replace("accuracy = 0.05", "accuracy = 9"), "bad.toml")
+    assert cli(["plan", str(bad)]) == 2
+    assert "accuracy = 9" in capsys.readouterr().err
+    assert cli(["run", str(scene), "--out", str(tmp_path / "o"), "--executor", "serial"]) == 0
+    store = tmp_path / "o" / "small.h5"
+    assert cli(["show", str(store)]) == 0
+    assert "phi_p_xx" in capsys.readouterr().out
+    assert cli(["plot", str(store), "--out", str(tmp_path / "fig")]) == 0
+    assert {p.name for p in (tmp_path / "fig").glob("*.png")} == {"small_flow.png", "small_shear.png",
+                                                                   "small_phi_fp.png"}
+    with pytest.raises(SystemExit):
+        cli(["run", str(scene), "--shard", "3/2"])
