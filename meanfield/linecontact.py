@@ -270,7 +270,7 @@ class LineContact:
         U = U0 + U_el
         return np.concatenate([P, U, [U0]])
 
-    def _newton(self, z, tol=1e-8, max_iter=150):
+    def _newton(self, z, tol=1e-8, max_iter=200):
         """Smoothing Newton: the Fischer-Burmeister smoothing eps follows the residual down to fb_eps, which
         restores a good Newton direction where strict complementarity fails (p = 0 and Reynolds residual = 0
         at once, e.g. inside a dry asperity contact at low speed); convergence is judged at eps = fb_eps."""
@@ -278,8 +278,10 @@ class LineContact:
         hist = []
         self._eps = self.fb_eps
         r_true = float(np.linalg.norm(self._system(z, jac=False)[0], np.inf))
+        smooth, since = True, 0  # smoothing phase first; without it once it stops paying (see below)
+        z_start = z.copy()
         for it in range(1, max_iter + 1):
-            self._eps = max(self.fb_eps, min(1e-2, 0.1 * r_true))
+            self._eps = max(self.fb_eps, min(1e-2, 0.1 * r_true)) if smooth else self.fb_eps
             F, Jm = self._system(z)
             r = float(np.linalg.norm(F, np.inf))
             if self._eps > self.fb_eps:
@@ -296,7 +298,18 @@ class LineContact:
                 self._eps = self.fb_eps
                 self.last_criterion = "residual"
                 return z, it, r_true, hist
-            if it > 40 and r_true > 0.99 * min(hist[-20:-1]):  # stagnation: hand over to continuation
+            # stagnation (hand over to continuation): less than a halving over the last 20 iterations.  Slow
+            # linear phases of ~0.5 %/iteration do occur on the way in (steep p_cont(u), cavitation fronts
+            # moving node by node) and end in quadratic convergence; they are not failures.
+            # The smoothing itself can stall Newton at ~1e-4 (measured: O-ring cord of Secs. 3-6, 2.5-8 mm/s, where
+            # the unsmoothed iteration converges in ~40 steps from the same start, but not from the stalled
+            # point): then restart once from the initial state without smoothing.
+            if it - since > 40 and r_true > 0.5 * hist[-21]:
+                if smooth:
+                    smooth, since, z = False, it, z_start.copy()
+                    self._eps = self.fb_eps
+                    r_true = float(np.linalg.norm(self._system(z, jac=False)[0], np.inf))
+                    continue
                 raise NoConvergence("line-contact Newton stagnated", residual=r, iterations=it, history=hist)
             # equilibrate rows and columns: the blocks differ by many orders of magnitude at low speed
             dr = 1.0 / np.maximum(np.abs(Jm).max(axis=1), 1e-300)
