@@ -1,6 +1,7 @@
 """``python -m benchmarks [NAME ...]``: run benchmarks (default: all), print ratios, write JSON.
 
-Names: surfaces, contact, reynolds, meanfield, linecontact.
+Names: surfaces, contact, reynolds, meanfield, linecontact; ``plot`` redraws the error-vs-time PNGs from
+the JSON files (also done after every run).
 """
 import importlib
 import sys
@@ -10,6 +11,12 @@ ALL = ("surfaces", "contact", "reynolds", "meanfield", "linecontact")
 
 def main(argv=None):
     names = (argv if argv is not None else sys.argv[1:]) or ALL
+    if list(names) == ["plot"]:
+        from .plots import plot
+
+        for p in plot():
+            print(p)
+        return
     for name in names:
         if name not in ALL:
             raise SystemExit(f"unknown benchmark {name!r}; choose from {ALL}")
@@ -20,6 +27,10 @@ def main(argv=None):
             continue
         print(f"== {name}")
         mod.run()
+        from .plots import plot
+
+        for p in plot([name]):
+            print(f"-> {p}")
 
 
 if __name__ == "__main__":

@@ -82,3 +82,31 @@ def test_surfaces_at_parameter_edges(hurst, tripp):
     s = generate_surface(psd, (256, 256), (1.0, 1.0), seed=3)
     d = psd.on_grid((256, 256), (1.0, 1.0))
     assert s.hrms() == pytest.approx(d.hrms, rel=1e-12) and np.all(np.isfinite(s.heights))
+
+
+# ---------------------------------------------------------------------- mean field at the parameter edges
+@FAST
+@given(hurst=st.floats(0.3, 1.0), tripp=st.floats(1 / 16, 16), decades=st.floats(1.0, 6.6),
+       log_E=st.floats(6.0, 11.3), shear=st.sampled_from(["paper", "emt"]))
+def test_persson_table_invariants(hurst, tripp, decades, log_E, shear):
+    # E_r from 1 MPa to 200 GPa, H from 0.3 to 1, gamma 1/16..16, 1 to 6.6 decades of roughness;
+    # separations from deep in contact to 20 h_rms.  Every row finite, in range, monotone in p.
+    from meanfield import persson_table
+
+    psd = SelfAffinePSD(q0=2e3, qr=2e4, q1=2e3 * 10 ** decades if decades > 1.0 else 2e4, hurst=hurst, hrms=1e-6,
+                        tripp=tripp)
+    t = persson_table(psd, E_r=10 ** log_E, separations=np.geomspace(0.02, 20.0, 25) * 1e-6, shear=shear)
+    for k in ("p_cont", "area_fraction", "phi_p_xx", "phi_p_yy", "phi_s", "phi_f", "phi_fs", "phi_fp"):
+        assert np.all(np.isfinite(t.columns[k])), k
+    assert np.all((t.area_fraction >= 0) & (t.area_fraction <= 1))
+    assert np.all(np.diff(t.p_cont) < 0)  # more separation, less pressure
+    assert np.all(t.phi_p_xx >= 0) and np.all(t.phi_p_yy >= 0)
+    assert np.all(t.phi_f >= 0) and np.all(t.phi_fs >= 0)  # case A: <u dp/dx> of the shear flow >= 0
+    assert np.all((t.phi_fp >= 0) & (t.phi_fp <= 1 + 1e-12))  # eq 20 and the medium both stay in [0, 1]
+    # at 20 h_rms every factor is within 3 % of its exact O(s^2) asymptote (s^4 terms ~ 30 s^4 = 2e-4, plus the
+    # rim of the contacts for steep spectra)
+    from homog.reference import flow_factor_asymptotes
+
+    a = flow_factor_asymptotes(t.u_over_h[-1:], D=t.D)
+    assert t.phi_p_xx[-1] == pytest.approx(a["phi_p"][0], rel=0.03)
+    assert t.phi_f[-1] == pytest.approx(a["phi_f"][0], rel=0.03)
