@@ -85,6 +85,33 @@ def _style(name):
                                                                                        ("0.5", "-"))
 
 
+def _panels(plt, T, groups, curves, *, ylabel, title, path, yscale="linear"):
+    """One figure, one panel per (title, variants) group; ``curves``: (column function, line style, label)."""
+    fig, ax = plt.subplots(1, len(groups), figsize=(4.3 * len(groups) + 1, 4.2), sharey=True, squeeze=False)
+    for a, (sub, names) in zip(ax[0], groups):
+        for n in names:
+            t = T[n]
+            c, ls = _style(n) if n != "reference" else ("k", "-")
+            for fn, style, lab in curves:
+                a.plot(t.u_over_h, fn(t), color=c, ls=ls if style == "-" else style,
+                       label=f"{lab} {_label(n)}" if lab else (None if len(curves) > 1 else _label(n)))
+        a.set_xscale("log")
+        a.set_yscale(yscale)
+        a.set_title(sub)
+        a.set_xlabel("ū / h_rms")
+        a.grid(alpha=0.3)
+        a.legend(fontsize=7)
+    ax[0][0].set_ylabel(ylabel)
+    fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def _label(n):
+    return "γ = 1, reference" if n == "reference" else n.replace("_", " ")
+
+
 def plot_all(store, out_dir):
     import matplotlib
 
@@ -92,54 +119,27 @@ def plot_all(store, out_dir):
     import matplotlib.pyplot as plt
 
     T = load(store)
-    groups5 = (("(a) h_rms, q0, q1", ("reference", "hrms_0.1um", "hrms_10um", "q0_x10", "q1_div10")),
-               ("(b) Hurst exponent", ("reference", "H_0.6", "H_0.4")),
-               ("(c) Tripp number", ("tripp_0.125", "tripp_0.333", "reference", "tripp_3", "tripp_8")))
+    out_dir = Path(out_dir)
+    tripp = ("tripp_0.125", "tripp_0.333", "reference", "tripp_3", "tripp_8")
+    _panels(plt, T, (("(a) h_rms, q0, q1", ("reference", "hrms_0.1um", "hrms_10um", "q0_x10", "q1_div10")),
+                     ("(b) Hurst exponent", ("reference", "H_0.6", "H_0.4")), ("(c) Tripp number", tripp)),
+            ((lambda t: t.phi_p_xx, "-", "φp"), (lambda t: 1 + t.phi_s / t.u_over_h, "--", None)),
+            ylabel="φp (solid), 1 + φs h_rms/ū (dashed)",
+            title="Fig. 5 (Persson theory, Bruggeman effective medium, case A)", path=out_dir / "fig5_flow_factors.png")
+    _panels(plt, T, (("(a) h_rms, q0", ("reference", "hrms_0.1um", "hrms_10um", "q0_x10")),
+                     ("(b) q1", ("reference", "q1_div10")), ("(c) Hurst exponent", ("reference", "H_0.6", "H_0.4")),
+                     ("(d) Tripp number", ("tripp_0.125", "reference", "tripp_8"))),
+            ((lambda t: t.phi_f, "-", "φf"), (lambda t: t.phi_fs, "--", None)),
+            ylabel="φf (solid, eq 15), φfs (dashed, eq 19)", yscale="log",
+            title=f"Fig. 6 (Persson theory; gap cutoff {GAP_CUTOFF * 1e9:g} nm)", path=out_dir / "fig6_shear_factors.png")
+    _panels(plt, T, (("(a) h_rms, q0, q1, H", ("reference", "hrms_0.1um", "hrms_10um", "q0_x10", "q1_div10", "H_0.6",
+                                               "H_0.4")), ("(b) Tripp number", tripp)),
+            ((lambda t: t.phi_fp, "-", None),), ylabel="φfp (eq 20)", title="Fig. 8 (Persson theory)",
+            path=out_dir / "fig8_phi_fp.png")
+    _plot_fig7(plt, out_dir)
 
-    def label(n):
-        return "γ = 1, reference" if n == "reference" else n.replace("_", " ")
 
-    fig, ax = plt.subplots(1, 3, figsize=(14, 4.2), sharey=True)
-    for a, (title, names) in zip(ax, groups5):
-        for n in names:
-            t = T[n]
-            c, ls = _style(n) if n != "reference" else ("k", "-")
-            a.plot(t.u_over_h, t.phi_p_xx, color=c, ls=ls, label=f"φp {label(n)}")
-            a.plot(t.u_over_h, 1 + t.phi_s / t.u_over_h, color=c, ls="--")
-        a.set_xscale("log")
-        a.set_title(title)
-        a.set_xlabel("ū / h_rms")
-        a.grid(alpha=0.3)
-        a.legend(fontsize=7)
-    ax[0].set_ylabel("φp (solid), 1 + φs h_rms/ū (dashed)")
-    fig.suptitle("Fig. 5 (Persson theory, Bruggeman effective medium, case A)")
-    fig.tight_layout()
-    fig.savefig(Path(out_dir) / "fig5_flow_factors.png", dpi=110)
-    plt.close(fig)
-
-    groups6 = (("(a) h_rms, q0", ("reference", "hrms_0.1um", "hrms_10um", "q0_x10")),
-               ("(b) q1", ("reference", "q1_div10")),
-               ("(c) Hurst exponent", ("reference", "H_0.6", "H_0.4")),
-               ("(d) Tripp number", ("tripp_0.125", "reference", "tripp_8")))
-    fig, ax = plt.subplots(1, 4, figsize=(17, 4.2), sharey=True)
-    for a, (title, names) in zip(ax, groups6):
-        for n in names:
-            t = T[n]
-            c, ls = _style(n) if n != "reference" else ("k", "-")
-            a.plot(t.u_over_h, t.phi_f, color=c, ls=ls, label=f"φf {label(n)}")
-            a.plot(t.u_over_h, t.phi_fs, color=c, ls="--")
-        a.set_xscale("log")
-        a.set_yscale("log")
-        a.set_title(title)
-        a.set_xlabel("ū / h_rms")
-        a.grid(alpha=0.3)
-        a.legend(fontsize=7)
-    ax[0].set_ylabel("φf (solid, eq 15), φfs (dashed, eq 19)")
-    fig.suptitle(f"Fig. 6 (Persson theory; gap cutoff {GAP_CUTOFF * 1e9:g} nm)")
-    fig.tight_layout()
-    fig.savefig(Path(out_dir) / "fig6_shear_factors.png", dpi=110)
-    plt.close(fig)
-
+def _plot_fig7(plt, out_dir):
     # Fig. 7: where <1/u> comes from -- P(u) u on log axes at three separations of the reference surface
     pf = PerssonFactors(psd=psd_of("reference"), E_r=E_R, gap_cutoff=GAP_CUTOFF)
     fig, ax = plt.subplots(1, 2, figsize=(11, 4.2))
@@ -165,22 +165,3 @@ def plot_all(store, out_dir):
     fig.savefig(Path(out_dir) / "fig7_gap_distribution.png", dpi=110)
     plt.close(fig)
 
-    groups8 = (("(a) h_rms, q0, q1, H", ("reference", "hrms_0.1um", "hrms_10um", "q0_x10", "q1_div10", "H_0.6",
-                                         "H_0.4")),
-               ("(b) Tripp number", ("tripp_0.125", "tripp_0.333", "reference", "tripp_3", "tripp_8")))
-    fig, ax = plt.subplots(1, 2, figsize=(11, 4.2), sharey=True)
-    for a, (title, names) in zip(ax, groups8):
-        for n in names:
-            t = T[n]
-            c, ls = _style(n) if n != "reference" else ("k", "-")
-            a.plot(t.u_over_h, t.phi_fp, color=c, ls=ls, label=label(n))
-        a.set_xscale("log")
-        a.set_title(title)
-        a.set_xlabel("ū / h_rms")
-        a.grid(alpha=0.3)
-        a.legend(fontsize=7)
-    ax[0].set_ylabel("φfp (eq 20)")
-    fig.suptitle("Fig. 8 (Persson theory)")
-    fig.tight_layout()
-    fig.savefig(Path(out_dir) / "fig8_phi_fp.png", dpi=110)
-    plt.close(fig)

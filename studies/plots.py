@@ -49,6 +49,13 @@ def _load(store):
     return name, out
 
 
+def _save(plt, fig, path):
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
 def plot(store, out_dir=None) -> list:
     """Draw every figure the store supports into ``out_dir`` (default: next to the store); returns paths."""
     import matplotlib
@@ -96,11 +103,7 @@ def plot(store, out_dir=None) -> list:
             axes[0][0].set_ylabel(", ".join(lab for _, lab, _ in cols) + ("  (dashed / squares)" if len(cols) > 1
                                                                           else ""))
             fig.suptitle(f"{fig_name}-type, {name}: lines Persson theory, points cell problems (± s.e.)")
-            fig.tight_layout()
-            p = out_dir / f"{name}_{tag}.png"
-            fig.savefig(p, dpi=110)
-            plt.close(fig)
-            paths.append(p)
+            paths.append(_save(plt, fig, out_dir / f"{name}_{tag}.png"))
     if any("stribeck" in d for d in data.values()):
         fig, ax = plt.subplots(1, 2, figsize=(12, 4.5))
         for v, d in data.items():
@@ -120,9 +123,5 @@ def plot(store, out_dir=None) -> list:
             a.grid(alpha=0.3, which="both")
             a.legend(fontsize=7)
         fig.suptitle(f"Stribeck curves: {name}")
-        fig.tight_layout()
-        p = out_dir / f"{name}_stribeck.png"
-        fig.savefig(p, dpi=110)
-        plt.close(fig)
-        paths.append(p)
+        paths.append(_save(plt, fig, out_dir / f"{name}_stribeck.png"))
     return paths
