@@ -24,12 +24,14 @@ def _groups(store, names):
     with h5py.File(store, "r") as f:
         scene = json.loads(f.attrs["scene"]) if "scene" in f.attrs else {}
     changes = scene.get("variants", {})
+    label = dict(hrms="h_rms", C0="h_rms", q0="q0", q1="q1", qr="qr", hurst="Hurst exponent", rms_slope="rms slope",
+                 tripp="Tripp number", anisotropy="anisotropy")
     panel = {}
     for v in names:
-        ch = set(changes.get(v, {}))
-        panel[v] = None if not ch else "Tripp number" if "tripp" in ch else "Hurst exponent" if "hurst" in ch \
-            else "h_rms, q0, q1"
-    titles = [t for t in ("h_rms, q0, q1", "Hurst exponent", "Tripp number") if t in panel.values()] or ["all"]
+        ch = sorted(changes.get(v, {}), key=lambda k: list(label).index(k) if k in label else 99)
+        panel[v] = label.get(ch[0], ch[0]) if ch else None
+    order = [t for t in label.values() if t in panel.values()]
+    titles = list(dict.fromkeys(order)) or ["all"]
     return {t: [v for v in names if panel[v] in (t, None) or t == "all"] for t in titles}
 
 
@@ -105,23 +107,26 @@ def plot(store, out_dir=None) -> list:
             fig.suptitle(f"{fig_name}-type, {name}: lines Persson theory, points cell problems (± s.e.)")
             paths.append(_save(plt, fig, out_dir / f"{name}_{tag}.png"))
     if any("stribeck" in d for d in data.values()):
-        fig, ax = plt.subplots(1, 2, figsize=(12, 4.5))
-        for v, d in data.items():
-            if "stribeck" not in d:
-                continue
-            s, c = d["stribeck"], colors[v]
-            ax[0].loglog(s["speed"], s["mu"], "-o", ms=3, color=c, label=f"μ {v}")
-            for part, ls in (("adhesive", ":"), ("couette", "--")):
-                if part in s and np.any(s[part] > 0):
-                    ax[0].loglog(s["speed"], s[part], ls=ls, color=c, label=f"{part} {v}")
-            ax[1].loglog(s["speed"], s["h_min"] * 1e6, "-o", ms=3, color=c, label=v)
-        ax[0].set_xlabel("sliding speed v0 [m/s]")
-        ax[0].set_ylabel("μ (solid), contact τ1 part (dotted), Couette part (dashed)")
-        ax[1].set_xlabel("sliding speed v0 [m/s]")
-        ax[1].set_ylabel("minimum mean separation ū_min [µm]")
-        for a in ax:
-            a.grid(alpha=0.3, which="both")
-            a.legend(fontsize=7)
+        groups = {t: [v for v in names if "stribeck" in data[v]] for t, names in _groups(store, list(data)).items()}
+        groups = {t: v for t, v in groups.items() if v}
+        fig, ax = plt.subplots(2, len(groups), figsize=(4.6 * len(groups) + 1, 7.5), squeeze=False, sharex=True)
+        for j, (title, names) in enumerate(groups.items()):
+            for v in names:
+                s, c = data[v]["stribeck"], colors[v]
+                ax[0][j].loglog(s["speed"], s["mu"], "-o", ms=3, color=c, label=f"μ {v}")
+                for part, ls in (("adhesive", ":"), ("couette", "--")):
+                    if part in s and np.any(s[part] > 0):
+                        ax[0][j].loglog(s["speed"], s[part], ls=ls, color=c)
+                ax[1][j].loglog(s["speed"], s["h_min"] * 1e6, "-o", ms=3, color=c, label=v)
+            ax[0][j].set_title(title)
+            # the parts fall by decades into the film regime; keep the total readable
+            ax[0][j].set_ylim(bottom=0.05 * min(float(np.min(data[v]["stribeck"]["mu"])) for v in names))
+            ax[1][j].set_xlabel("sliding speed v0 [m/s]")
+            for a in ax[:, j]:
+                a.grid(alpha=0.3, which="both")
+                a.legend(fontsize=7)
+        ax[0][0].set_ylabel("μ (solid); contact τ1 part (dotted); Couette part (dashed)")
+        ax[1][0].set_ylabel("minimum mean separation ū_min [µm]")
         fig.suptitle(f"Stribeck curves: {name}")
         paths.append(_save(plt, fig, out_dir / f"{name}_stribeck.png"))
     return paths
