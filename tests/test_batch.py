@@ -206,3 +206,22 @@ def test_cli_plan_show_plot_and_errors(tmp_path, capsys):
                                                                    "small_phi_fp.png"}
     with pytest.raises(SystemExit):
         cli(["run", str(scene), "--shard", "3/2"])
+
+
+def test_stribeck_on_numerical_factors_reuses_the_tables(tmp_path):
+    # a Stribeck task waits for its variant's numerical tables and merges their realizations; editing only the
+    # speeds recomputes the curves and reuses every factor table (a task is identified by its own inputs)
+    text = SMALL + '\n[stribeck]\nfactors = "numerical"\nspeeds = { min = 0.1, max = 1.0, n = 2 }\nnodes = 61\n'
+    sc = load_scene(write_scene(tmp_path, text, "s.toml"))
+    p = plan(sc, tmp_path / "out")
+    st = [t for t in p.tasks if t.kind == "stribeck"]
+    assert {tuple(t.payload["needs"]) for t in st} == {("numerical/iso/r0", "numerical/iso/r1"),
+                                                       ("numerical/ridges/r0", "numerical/ridges/r1")}
+    store = run(sc, tmp_path / "out", executor=make_executor_serial())
+    with h5py.File(store) as f:
+        assert f["iso/stribeck/mu"].shape == (2,) and np.all(f["iso/stribeck/mu"][()] > 0)
+        assert np.all(f["ridges/stribeck/balance"][()] < 1e-8)  # eq 31 closes on numerical tables too
+    sc2 = load_scene(write_scene(tmp_path, text.replace("n = 2 }\nnodes", "n = 3 }\nnodes"), "s2.toml"))
+    p2 = plan(sc2, tmp_path / "out")
+    assert all(t.done for t in p2.tasks if t.kind != "stribeck")
+    assert not any(t.done for t in p2.tasks if t.kind == "stribeck")
