@@ -203,7 +203,7 @@ class GapModel:
             raise ValueError(f"gap_cutoff = {self.gap_cutoff!r} must be below h_rms = {self.hrms:.4g} m")
         self.bins_per_decade = V.integer("bins_per_decade", bins_per_decade, lo=4)
         self.tail = V.real("tail", tail, lo=4.0)
-        self.nodes = 8
+        self.nodes = 8  # Gauss-Legendre nodes per wavenumber panel (as PerssonContact)
         self._inverse = None
         self._build_panels(psd, contact.panels_per_decade)
 

@@ -170,8 +170,7 @@ def parse_scene(data: dict, *, where="scene", source="") -> Scene:
     seed = _num(where, "seed", data.get("seed", 0), lo=0, integer=True)
     _check_keys(f"{where}.psd", data["psd"], PSD_KEYS, ("q0", "qr", "hurst"))
     variants = data.get("variants", {"base": {}})
-    _check_keys(f"{where}.variants", variants, variants.keys())
-    if not variants:
+    if not isinstance(variants, dict) or not variants:
         _err(f"{where}.variants", "needs at least one variant")
     for vn, ch in variants.items():
         _check_keys(f"{where}.variants.{vn}", ch, PSD_KEYS)
