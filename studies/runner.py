@@ -5,6 +5,8 @@ Planning (``plan``) turns a scene into tasks and decides what the scene does *no
 * isotropic variants (tripp = 1) solve no y-direction cell problems;
 * a Stribeck curve on analytic factors runs no contact solve;
 * a task whose file already exists (same content hash) is reused, never recomputed;
+* loads whose predicted separation is so large that the asymptotes of THEORY.md meet the accuracy are not
+  solved (the tables continue with those asymptotes);
 * the grid and cell size come from the spectrum and the requested accuracy: ``ppw`` points per shortest
   wavelength (8 at accuracy 0.05, scaled as accuracy^-1/2 for a second-order discretisation), cells of
   ``cells`` roll-off wavelengths 2 pi / q0; a spectrum the grid cannot hold within ``max_grid`` is truncated
@@ -133,11 +135,14 @@ def plan(scene: Scene, out) -> Plan:
             directions = ["x"] if psd.tripp == 1.0 else ["x", "y"]
             if directions == ["x"]:
                 notes.append(f"{v}: isotropic -> no y-direction cell problems")
+            loads = _loads_needing_cells(psd, q1_used, scene.E_r, f, v, notes)
+            if not loads:
+                continue
             for r in range(f.realizations):
                 payload = dict(kind="numerical", psd=psd.parameters(), q1=q1_used, E_r=scene.E_r, n=n, L=L,
-                               loads=f.loads.values().tolist(), seed=scene.seed + r, case=f.case,
+                               loads=loads, seed=scene.seed + r, case=f.case,
                                gap_cutoff=f.gap_cutoff, directions=directions)
-                cost = _SECONDS_PER_LOAD_256 * f.loads.n * (n / 256) ** 2 * math.log(n) / math.log(256)
+                cost = _SECONDS_PER_LOAD_256 * len(loads) * (n / 256) ** 2 * math.log(n) / math.log(256)
                 tasks.append(Task(id=f"numerical/{v}/r{r}", kind="numerical", variant=v, payload=payload,
                                   cost=cost, path=Path()))
         if f is not None and "analytic" in f.sources:
@@ -162,6 +167,28 @@ def plan(scene: Scene, out) -> Plan:
         t.path = tdir / (t.id.replace("/", "__") + f"-{t.key}.h5")
         t.done = t.path.exists()
     return Plan(scene=scene, out=out, tasks=tasks, notes=sorted(set(notes)))
+
+
+def _loads_needing_cells(psd, q1, E_r, f, variant, notes):
+    """Loads whose separation is small enough that the cell problems matter.
+
+    Far from contact the factors follow the asymptotes of THEORY.md to within 30 s^4 (s = h_rms/u; the bound
+    the tests measure, the transverse-ridge phi_fs coefficient 27 being the largest), which meets the scene's
+    ``accuracy`` once u/h_rms >= (30/accuracy)^(1/4).  Persson's u(p) predicts the separation of each load
+    before anything is solved; it is within 20 % of the cells' (tests/test_compare_factors.py), so a load is
+    left to the asymptotes only when 0.8 x its predicted u/h_rms is beyond that bound.
+    FactorTable.interpolate continues every table with those asymptotes."""
+    from meanfield.persson import PerssonContact
+
+    p = psd.truncated(q1=q1) if q1 < psd.q1 else psd
+    loads = f.loads.values()
+    u = PerssonContact(psd=p, E_r=E_r).mean_separation(loads * E_r * p.rms_slope) / p.hrms
+    bound = (30.0 / f.accuracy) ** 0.25
+    keep = 0.8 * u < bound
+    if not np.all(keep):
+        notes.append(f"{variant}: {int(np.sum(~keep))} of {loads.size} loads reach u/h_rms > {bound / 0.8:.2f} "
+                     f"(asymptotes within accuracy {f.accuracy:g}) -> no cell problems there")
+    return loads[keep].tolist()
 
 
 # ---------------------------------------------------------------------- the worker side

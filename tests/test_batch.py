@@ -225,3 +225,17 @@ def test_stribeck_on_numerical_factors_reuses_the_tables(tmp_path):
     p2 = plan(sc2, tmp_path / "out")
     assert all(t.done for t in p2.tasks if t.kind != "stribeck")
     assert not any(t.done for t in p2.tasks if t.kind == "stribeck")
+
+
+def test_far_field_loads_are_left_to_the_asymptotes(tmp_path):
+    # loads down to p = 1e-9 E_r m2^0.5 put u/h_rms far beyond (30/accuracy)^(1/4) = 4.7: those rows are not
+    # solved; the others are
+    text = SMALL.replace("loads = { min = 1e-2, max = 1e-1, n = 3 }", "loads = { min = 1e-9, max = 1e-1, n = 5 }")
+    p = plan(load_scene(write_scene(tmp_path, text, "far.toml")), tmp_path / "out")
+    t = next(t for t in p.tasks if t.id == "numerical/iso/r0")
+    assert 0 < len(t.payload["loads"]) < 5
+    assert min(t.payload["loads"]) > 1e-9
+    assert "no cell problems there" in p.describe()
+    # the shipped scenes stay inside the near field: nothing is skipped there
+    ff = plan(load_scene("studies/scenes/flow_factors.toml"), tmp_path / "o2")
+    assert all(len(t.payload["loads"]) == 6 for t in ff.tasks if t.kind == "numerical")
