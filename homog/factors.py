@@ -23,7 +23,7 @@ from .reference import flow_factor_asymptotes
 from .reynolds import cell_factors
 from .surface import generate_surface
 
-__all__ = ["FactorTable", "factor_table"]
+__all__ = ["FactorTable", "factor_table", "combine_realizations"]
 
 SCALARS = ("p_cont", "area_fraction", "phi_s", "phi_f", "phi_fs", "phi_fp", "phi_p_xx", "phi_p_yy", "phi_p_xy")
 
@@ -245,19 +245,16 @@ def factor_table(psd: SelfAffinePSD, *, E_r=None, pressures=None, separations=No
             raise ValueError("elastic mode needs pressures (Pa) and E_r")
         E_r = V.positive("E_r", E_r)
         xs = [V.positive("pressures[i]", p) for p in pressures]
-    rows = [[None] * R for _ in xs]
-    hr = []
-    Ds = []
+    tables = []
     t0 = time.perf_counter()
     for k in range(R):
         s = generate_surface(psd, shape, size, seed=seed + k, truncate=truncate)
-        hr.append(s.hrms())
-        Ds.append(s.D())
+        rows = []
         if rigid:
             for i, d in enumerate(xs):
                 gap = np.maximum(d - (s.heights - s.heights.mean()), 0.0)
                 f = cell_factors(gap, s.size, hrms=s.hrms(), case=case, gap_cutoff=gap_cutoff, directions=directions)
-                rows[i][k] = _row(f, float("nan"))
+                rows.append(_row(f, float("nan")))
         else:
             solver = ContactSolver(s.heights, s.size, E_r=E_r, tol=contact_tol)
             prev = None
@@ -268,23 +265,35 @@ def factor_table(psd: SelfAffinePSD, *, E_r=None, pressures=None, separations=No
                                      f"pressures below {float(solver.full_contact_pressure(0.0).max()):.4g} Pa")
                 prev = r
                 f = cell_factors(r, hrms=s.hrms(), case=case, gap_cutoff=gap_cutoff, directions=directions)
-                rows[i][k] = _row(f, p)
+                rows.append(_row(f, p))
                 if progress is not None:
                     progress(k, i)
-    hrms = float(np.mean(hr))
-    keys = list(rows[0][0].keys())
-    cols, errs = {}, {}
-    for key in keys:
-        a = np.array([[rows[i][k][key] for k in range(R)] for i in range(len(xs))])
-        cols[key] = a.mean(axis=1)
-        errs[key] = a.std(axis=1, ddof=1) / math.sqrt(R) if R > 1 else np.zeros(len(xs))
-    mean_gap = cols.pop("mean_gap")
-    errs.pop("mean_gap")
-    if directions == ("x",):
-        cols["phi_p_yy"], errs["phi_p_yy"] = cols["phi_p_xx"].copy(), errs["phi_p_xx"].copy()
-        cols["perc_y"], errs["perc_y"] = cols["perc_x"].copy(), errs["perc_x"].copy()
+        cols = {key: np.array([row[key] for row in rows]) for key in rows[0]}
+        mean_gap = cols.pop("mean_gap")
+        if directions == ("x",):
+            cols["phi_p_yy"], cols["perc_y"] = cols["phi_p_xx"].copy(), cols["perc_x"].copy()
+        tables.append(FactorTable(mean_gap=mean_gap, hrms=s.hrms(), columns=cols,
+                                  errors={key: np.zeros_like(mean_gap) for key in cols}, D=s.D(), case=case))
     params = dict(psd=psd.parameters(), E_r=E_r, shape=list(shape), size=list(size), realizations=R, seed=seed,
                   case=case, rigid=rigid, truncate=truncate, gap_cutoff=gap_cutoff, directions=list(directions),
                   seconds=time.perf_counter() - t0, inputs=list(xs))
-    return FactorTable(mean_gap=mean_gap, hrms=hrms, columns=cols, errors=errs, D=float(np.mean(Ds)), case=case,
-                       params=params)
+    return combine_realizations(tables, params=params)
+
+
+def combine_realizations(tables, *, params=None) -> FactorTable:
+    """One table from realizations of the same rows: means, and standard errors of the mean across them
+    (``*_err``; zero for a single table), mean separations and h_rms, D averaged alike."""
+    tables = list(tables)
+    if not tables:
+        raise ValueError("tables is empty; give at least one FactorTable")
+    R = len(tables)
+    cols, errs = {}, {}
+    for k in tables[0].columns:
+        a = np.array([t.columns[k] for t in tables])
+        cols[k] = a.mean(axis=0)
+        errs[k] = a.std(axis=0, ddof=1) / math.sqrt(R) if R > 1 else np.zeros(a.shape[1])
+    gaps = np.array([t.mean_gap for t in tables])
+    errs["mean_gap"] = gaps.std(axis=0, ddof=1) / math.sqrt(R) if R > 1 else np.zeros(gaps.shape[1])
+    return FactorTable(mean_gap=gaps.mean(axis=0), hrms=float(np.mean([t.hrms for t in tables])), columns=cols,
+                       errors=errs, D=float(np.mean([t.D for t in tables])), case=tables[0].case,
+                       params=dict(tables[0].params) if params is None else params)

@@ -38,7 +38,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from homog.factors import FactorTable
+from homog.factors import FactorTable, combine_realizations
 from homog.io import atomic_h5, provenance
 
 from .scene import Scene
@@ -247,20 +247,10 @@ def _read_table(path) -> FactorTable:
 
 
 def merge_tables(tables) -> FactorTable:
-    """Realizations -> one table: means and standard errors of the mean, row by row (as factor_table does)."""
-    if len(tables) == 1:
-        return tables[0]
-    R = len(tables)
-    cols, errs = {}, {}
-    for k in tables[0].columns:
-        a = np.array([t.columns[k] for t in tables])
-        cols[k] = a.mean(0)
-        errs[k] = a.std(0, ddof=1) / math.sqrt(R)
-    gaps = np.array([t.mean_gap for t in tables])
-    errs["mean_gap"] = gaps.std(0, ddof=1) / math.sqrt(R)
-    params = dict(tables[0].params, realizations=R, seeds=[t.params.get("seed") for t in tables])
-    return FactorTable(mean_gap=gaps.mean(0), hrms=float(np.mean([t.hrms for t in tables])), columns=cols,
-                       errors=errs, D=float(np.mean([t.D for t in tables])), case=tables[0].case, params=params)
+    """Realizations (one task each) -> one table, as factor_table combines them; records the seeds."""
+    tables = list(tables)
+    params = dict(tables[0].params, realizations=len(tables), seeds=[t.params.get("seed") for t in tables])
+    return combine_realizations(tables, params=params)
 
 
 # ---------------------------------------------------------------------- driver
