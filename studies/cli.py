@@ -20,13 +20,37 @@ import h5py
 import numpy as np
 
 
+def _scene_table(f) -> None:
+    """One line per variant and result of a scene store: what it holds and its headline numbers."""
+    print(f"  {'variant':16s} {'result':10s} {'rows':>4s}  range                     headline")
+    for v in f:
+        for kind in ("numerical", "analytic", "stribeck"):
+            if kind not in f[v]:
+                continue
+            g = f[v][kind]
+            if kind == "stribeck":
+                sp, mu = g["speed"][()], g["mu"][()]
+                k = int(np.argmin(mu))
+                print(f"  {v:16s} {kind:10s} {sp.size:4d}  v = {sp.min():.3g}..{sp.max():.3g} m/s"
+                      f"{'':5s} mu {mu.max():.3g}..{mu.min():.3g} (min at {sp[k]:.3g} m/s)")
+            else:
+                uh = g["mean_gap"][()] / float(g.attrs["hrms"])
+                pp = g["phi_p_xx"][()]
+                print(f"  {v:16s} {kind:10s} {uh.size:4d}  u/h_rms = {uh.min():.3g}..{uh.max():.3g}"
+                      f"{'':6s} phi_p_xx {pp.min():.3g}..{pp.max():.3g}, D = {float(g.attrs['D']):.3f}")
+
+
 def _show(path) -> int:
-    """Print a summary of an HDF5 store: groups, datasets (shape, units) and key attributes."""
+    """Print a summary of an HDF5 store: for scene stores a table per variant, then groups, datasets (shape,
+    units) and key attributes."""
     with h5py.File(path, "r") as f:
         print(f"{path}")
-        for k in ("study", "version", "git_commit"):
+        for k in ("study", "scene_hash", "version", "git_commit"):
             if k in f.attrs:
                 print(f"  {k}: {f.attrs[k]}")
+        if "scene_hash" in f.attrs:
+            _scene_table(f)
+            return 0
 
         def visit(name, obj):
             depth = name.count("/")
