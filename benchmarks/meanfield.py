@@ -36,9 +36,9 @@ def run():
         pc = PerssonContact(psd=psd, E_r=6.67e6, panels_per_decade=ppd)
         t, u = best_of(lambda: pc.mean_separation(p), 5)
         err = float(np.max(np.abs(u / ref - 1)))
-        rows.append(dict(quantity="u(p)", panels_per_decade=ppd, nodes=int(pc._q.size), ms=1e3 * t,
+        rows.append(dict(quantity="u(p)", panels_per_decade=ppd, nodes=int(pc.quadrature.offs[1]), ms=1e3 * t,
                          max_rel_err=err))
-        print(f"{ppd:20d} {pc._q.size:6d} {1e3 * t:17.2f} {err:12.1e}")
+        print(f"{ppd:20d} {int(pc.quadrature.offs[1]):6d} {1e3 * t:17.2f} {err:12.1e}")
 
     psd8 = psd.with_(tripp=8.0)
     u = np.geomspace(0.05, 8.0, 200) * psd.hrms

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import math
 
+import numba as nb
 import numpy as np
 from scipy import integrate, special
 from scipy.interpolate import PchipInterpolator
@@ -26,9 +27,12 @@ from homog.psd import SelfAffinePSD
 
 __all__ = ["PerssonContact"]
 
+_SQRT_PI = math.sqrt(math.pi)
+
 
 class _Ftable:
-    """F(x0) tabulated once on a log grid (for one gamma_P); exact log tail below, zero above."""
+    """F(x0) tabulated once on a uniform grid in ln x (for one gamma_P); read by the strip kernel (linear in
+    ln x, 40001 nodes: 1e-7 relative), with the exact log tail below and zero above."""
 
     def __init__(self, gamma_p: float, x_min=1e-12, x_max=7.0, n=40001):
         t = np.linspace(math.log(x_min), math.log(x_max), n)
@@ -38,14 +42,118 @@ class _Ftable:
         cum = integrate.cumulative_simpson(g[::-1], dx=t[1] - t[0], initial=0.0)[::-1]
         self.t, self.F = t, cum
         self.gamma_p = gamma_p
-        self._spl = PchipInterpolator(t, cum)
 
-    def __call__(self, x0):
-        x0 = np.asarray(x0, dtype=float)
-        t = np.log(np.maximum(x0, 1e-300))
-        out = np.where(t >= self.t[-1], 0.0, self._spl(np.clip(t, self.t[0], self.t[-1])))
-        # below the table erf(x)^2 ~ 4x^2/pi is negligible: F = F(x_min) + gamma_P ln(x_min / x0)
-        return np.where(t < self.t[0], self.F[0] + self.gamma_p * (self.t[0] - t), out)
+
+@nb.njit(cache=True)
+def _strip_kernel(p, E, kmax, We, offs, lnw, pref, t0, dt, Ftab, gp):
+    """A_k = P(zeta_k) and V_k = A_k u(zeta_k) at the panel edges, for every pressure.
+
+    We[k] = W(z_k) = int_{q0}^{z_k} q^3 C at the magnification edges z_k.  The separation integral from z_k
+    runs over the nodes offs[k]:offs[k+1] of the flat arrays lnw = ln w(q, zeta_k), pref = sqrt(pi) dq q^2 C w (both
+    pressure-independent, built once), so a node costs one table lookup: ln(w p_k/E) = lnw + ln(p_k/E).
+    Edges k >= kmax are skipped (kmax = 1: u(p) alone, for the inversion p(u)).
+    """
+    npr = p.size
+    K = We.size - 1
+    A = np.zeros((npr, K + 1))
+    Vv = np.zeros((npr, K + 1))
+    nF = Ftab.size
+    for r in range(npr):
+        for k in range(K + 1):
+            a = 1.0 if k == 0 else math.erf(p[r] / (E * math.sqrt(math.pi * We[k])))
+            A[r, k] = a
+            if k == K or k >= kmax or a <= 0.0:
+                continue
+            lp = math.log(p[r] / (a * E))
+            s = 0.0
+            for i in range(offs[k], offs[k + 1]):
+                t = lnw[i] + lp
+                if t <= t0:
+                    f = Ftab[0] + gp * (t0 - t)
+                else:
+                    x = (t - t0) / dt
+                    j = int(x)
+                    if j >= nF - 1:
+                        continue  # F = 0 beyond the table (x0 > 7)
+                    x -= j
+                    f = Ftab[j] * (1.0 - x) + Ftab[j + 1] * x
+                s += pref[i] * f
+            Vv[r, k] = a * s
+    return A, Vv
+
+
+class _Magnification:
+    """The separation integral u(zeta) from every magnification edge zeta_k = z_k/q0, by one quadrature.
+
+    Wavenumber panels uniform in ln q at ``ppd`` per decade, split at qr (the kink of C), 8 Gauss nodes each;
+    the panel edges are the magnification edges.  From each edge z_k the integral runs over sqrt-mapped nodes
+    on the rest of its panel (q = z + span tau^2 absorbs the 1/sqrt(q - z) of w(q, zeta_k)) and the standard
+    nodes of the later panels, with W(q) - W(z_k) from per-panel sub-integrals (no cancellation near z_k).
+    Also the unresolved roughness h_rms(zeta) at the strip midpoints (``sig``) for the gap distribution.
+    """
+
+    def __init__(self, psd, ppd):
+        xg, wg = np.polynomial.legendre.leggauss(8)
+        tau = 0.5 * (xg + 1)
+        # the first panel (= the first magnification strip, see below) is fixed at 1/6 decade whatever ppd, so
+        # that refining the quadrature converges to one definite P(u)
+        first = min(psd.q0 * 10 ** (1 / 6), psd.qr)
+        edges = [psd.q0]
+        for a, b in ((first, psd.qr), (psd.qr, psd.q1)):
+            if b <= a * (1 + 1e-12):
+                continue
+            n = max(1, math.ceil(math.log10(b / a) * ppd))
+            e = np.exp(np.linspace(math.log(a), math.log(b), n + 1))
+            edges.extend(e[:-1])
+        edges.append(psd.q1)
+        e = np.array(edges)
+        K = e.size - 1
+        C = psd.angular_average
+
+        def sub_integral(a, b, power):
+            """int_a^b q^power C dq by 8-point Gauss in ln q (C smooth inside one panel)."""
+            la, lb = np.log(a), np.log(b)
+            lq = 0.5 * (lb - la)[..., None] * xg + 0.5 * (lb + la)[..., None]
+            q = np.exp(lq)
+            return (0.5 * (lb - la)[..., None] * wg * q ** (power + 1) * C(q)).sum(-1)
+
+        lo, hi = e[:-1], e[1:]
+        # standard nodes: Gauss in ln q on each panel; W(q) - W(e_j) inside panel j by sub-integrals
+        lq = 0.5 * np.log(hi / lo)[:, None] * xg + 0.5 * np.log(hi * lo)[:, None]
+        qs = np.exp(lq)
+        ws = 0.5 * np.log(hi / lo)[:, None] * wg * qs
+        We = np.concatenate([[0.0], np.cumsum(sub_integral(lo, hi, 3))])
+        Wrs = sub_integral(np.repeat(lo[:, None], 8, 1), qs, 3)
+        Cs = C(qs)
+        # unresolved roughness h_rms(zeta)^2 = 2 pi int_{zeta q0}^{q1} q C dq at the strip midpoints (geometric)
+        Qe = np.concatenate([[0.0], np.cumsum(sub_integral(lo, hi, 1))])
+        self.sig = np.sqrt(np.maximum(2 * math.pi * (Qe[-1] - Qe[:-1] - sub_integral(lo, np.sqrt(lo * hi), 1)), 0.0))
+        # Magnification strips = wavenumber panels.  Not finer below the first panel: at zeta - 1 << 1 no
+        # roughness is resolved yet, but P(zeta) = erf(p / (E_r sqrt(pi W))) still falls there (W ~ zeta - 1);
+        # resolving that fall spreads the strip centres u1 = u(p/A) + h/alpha and broadens the small-load P(u)
+        # to variance (1 + 1/alpha^2) h_rms^2 (measured 1.19 h_rms^2 with edges graded down to zeta - 1 = 1e-9),
+        # which would break the exact Gaussian limit.  One strip for the first 1/6 decade lumps it: the area
+        # that leaves contact there gets its exact mean separation and width h_rms.
+        self.zeta = e / psd.q0
+        lnw, pref, offs = [], [], [0]
+        for k in range(K):
+            span = hi[k] - lo[k]
+            qm = lo[k] + span * tau ** 2
+            wm = 0.5 * wg * 2 * span * tau
+            Wk = np.concatenate([sub_integral(np.full(8, lo[k]), qm, 3), (We[k + 1:K, None] + Wrs[k + 1:] - We[k]).ravel()])
+            qk = np.concatenate([qm, qs[k + 1:].ravel()])
+            wk = np.concatenate([wm, ws[k + 1:].ravel()])
+            ck = np.concatenate([C(qm), Cs[k + 1:].ravel()])
+            w = 1.0 / np.sqrt(math.pi * Wk)
+            lnw.append(np.log(w))
+            pref.append(_SQRT_PI * wk * qk ** 2 * ck * w)
+            offs.append(offs[-1] + w.size)
+        self.W_edges = We
+        self.offs = np.array(offs, dtype=np.int64)
+        self.lnw = np.concatenate(lnw)
+        self.pref = np.concatenate(pref)
+        self.K = K
+
 
 
 class PerssonContact:
@@ -69,32 +177,22 @@ class PerssonContact:
         ppd = V.integer("panels_per_decade", panels_per_decade, lo=1)
         self.panels_per_decade = ppd
         self._F = _Ftable(self.gamma_p)
-        # quadrature in ln q, panels split at qr (kink of C); the first panel carries the integrable
-        # 1/sqrt(q - q0) singularity of w(q) and is mapped by q = q0 + (b - q0) tau^2
-        xg, wg = np.polynomial.legendre.leggauss(8)
-        qs, ws = [], []
-        for a, b in ((psd.q0, psd.qr), (psd.qr, psd.q1)):
-            if b <= a:
-                continue
-            la, lb = math.log(a), math.log(b)
-            npan = max(1, math.ceil((lb - la) / math.log(10) * ppd))
-            edges = np.linspace(la, lb, npan + 1)
-            for k, (e0, e1) in enumerate(zip(edges[:-1], edges[1:])):
-                if a == psd.q0 and k == 0:
-                    tau = 0.5 * (xg + 1)
-                    span = math.exp(e1) - psd.q0
-                    qs.append(psd.q0 + span * tau ** 2)
-                    ws.append(0.5 * wg * 2 * span * tau)
-                else:
-                    lq = 0.5 * (e1 - e0) * xg + 0.5 * (e1 + e0)
-                    qs.append(np.exp(lq))
-                    ws.append(0.5 * (e1 - e0) * wg * np.exp(lq))
-        self._q = np.concatenate(qs)
-        self._wq = np.concatenate(ws)
-        self._C = psd.angular_average(self._q)
-        self._W = self.W(self._q)
-        with np.errstate(divide="ignore"):
-            self._w = np.where(self._W > 0, 1.0 / np.sqrt(math.pi * self._W), np.inf)
+        self._quad = None
+        self._inverse = None
+
+    @property
+    def quadrature(self) -> "_Magnification":
+        """The separation integrals from every magnification edge (built on first use)."""
+        if self._quad is None:
+            self._quad = _Magnification(self.psd, self.panels_per_decade)
+        return self._quad
+
+    def strips(self, pressure, kmax=None):
+        """A(zeta_k) = P(zeta_k) and V_k = A u(zeta_k) (m) at the magnification edges, rows = pressures (Pa)."""
+        q, F = self.quadrature, self._F
+        kmax = q.K + 1 if kmax is None else kmax
+        return _strip_kernel(np.ascontiguousarray(pressure, dtype=float), self.E_r, kmax, q.W_edges, q.offs, q.lnw,
+                             q.pref, float(F.t[0]), float(F.t[1] - F.t[0]), np.ascontiguousarray(F.F), F.gamma_p)
 
     # ------------------------------------------------------------------ spectra
     def W(self, q) -> np.ndarray:
@@ -136,21 +234,20 @@ class PerssonContact:
         """Mean interfacial separation u(p) (m) at nominal contact pressures ``pressure`` (Pa), vectorised."""
         p = np.atleast_1d(np.asarray(pressure, dtype=float))
         if np.any(~np.isfinite(p)) or np.any(p <= 0):
-            raise ValueError("pressure must be finite and > 0 (Pa)")
-        x0 = self._w[None, :] * p[:, None] / self.E_r
-        integrand = self._q ** 2 * self._C * np.where(np.isfinite(self._w), self._w, 0.0) * self._F(x0)
-        return math.sqrt(math.pi) * integrand @ self._wq
+            raise ValueError(f"pressure must be finite and > 0 (Pa); got min {np.min(p)!r}")
+        return self.strips(p, kmax=1)[1][:, 0]
 
-    def pressure(self, mean_gap, *, p_range=(1e-12, 1e3)) -> np.ndarray:
-        """Inverse p_cont(u) (Pa) by monotone interpolation of log p on a fine log-pressure table;
-        p -> infinity as u -> 0 is represented by extrapolation in log p (never NaN)."""
+    def pressure(self, mean_gap) -> np.ndarray:
+        """Inverse p_cont(u) (Pa): monotone cubic in log p through a 2000-point table of u(p), 1e-10..1e3 E_r;
+        p -> infinity as u -> 0 by extrapolation in log p (never NaN)."""
         u = np.atleast_1d(np.asarray(mean_gap, dtype=float))
         if np.any(~np.isfinite(u)) or np.any(u <= 0):
-            raise ValueError("mean_gap must be finite and > 0 (m)")
-        lp = np.linspace(math.log(p_range[0] * self.E_r), math.log(p_range[1] * self.E_r), 600)
-        us = self.mean_separation(np.exp(lp))
-        # keep the strictly decreasing part (u underflows to 0 at extreme pressures)
-        keep = np.concatenate([[True], np.diff(us) < 0]) & (us > 0)
-        keep &= np.minimum.accumulate(np.where(keep, us, np.inf)) == us
-        f = PchipInterpolator(us[keep][::-1], lp[keep][::-1], extrapolate=True)
-        return np.exp(f(u))
+            raise ValueError(f"mean_gap must be finite and > 0 (m); got min {np.min(u)!r}")
+        if self._inverse is None:
+            lp = np.linspace(math.log(1e-10 * self.E_r), math.log(1e3 * self.E_r), 2000)
+            us = self.mean_separation(np.exp(lp))
+            # keep the strictly decreasing part (u underflows to 0 at extreme pressures)
+            keep = np.concatenate([[True], np.diff(us) < 0]) & (us > 0)
+            keep &= np.minimum.accumulate(np.where(keep, us, np.inf)) == us
+            self._inverse = PchipInterpolator(us[keep][::-1], lp[keep][::-1], extrapolate=True)
+        return np.exp(self._inverse(u))
