@@ -154,8 +154,7 @@ def plan(scene: Scene, out) -> Plan:
         if scene.stribeck is not None:
             s = scene.stribeck
             payload = dict(kind="stribeck", psd=psd.parameters(), q1=psd.q1, E_r=scene.E_r, factors=s.factors,
-                           radius=s.radius, load=s.load, eta=s.eta, tau1=s.tau1, speeds=s.speeds.values().tolist(),
-                           nodes=s.nodes, case=s.case)
+                           **s.for_variant(v), speeds=s.speeds.values().tolist(), nodes=s.nodes, case=s.case)
             if s.factors == "numerical":
                 payload["needs"] = [t.id for t in tasks if t.kind == "numerical" and t.variant == v]
                 payload["q1"] = q1_used

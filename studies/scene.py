@@ -38,6 +38,9 @@ Example (``studies/scenes/flow_factors.toml`` has the full set)::
     eta = 0.1                  # Pa s
     tau1 = 1e6                 # Pa
     speeds = { min = 1e-3, max = 1.0, n = 15 }       # m/s
+
+    [stribeck.per_variant]     # optional overrides of radius, load, eta, tau1
+    "gamma_8" = { tau1 = 2.5e6 }
 """
 from __future__ import annotations
 
@@ -132,6 +135,12 @@ class StribeckSpec:
     speeds: Range = Range(1e-3, 1.0, 15)
     nodes: int = 201
     case: str = "A"
+    per_variant: dict = field(default_factory=dict)  # variant -> {radius, load, eta, tau1} overrides
+
+    def for_variant(self, variant) -> dict:
+        """radius, load, eta, tau1 of one variant (the overrides of ``per_variant`` applied)."""
+        base = dict(radius=self.radius, load=self.load, eta=self.eta, tau1=self.tau1)
+        return {**base, **self.per_variant.get(variant, {})}
 
 
 @dataclass(frozen=True)
@@ -231,11 +240,21 @@ def parse_scene(data: dict, *, where="scene", source="") -> Scene:
             tau1=float(_num(w, "tau1", s.get("tau1", d.tau1), lo=0.0)),
             speeds=Range.parse(w, "speeds", s["speeds"]) if "speeds" in s else d.speeds,
             nodes=int(_num(w, "nodes", s.get("nodes", d.nodes), lo=21, hi=20001, integer=True)),
-            case=case)
+            case=case, per_variant=_per_variant(f"{w}.per_variant", s.get("per_variant", {}), variants))
     if factors is None and stribeck is None:
         _err(where, "nothing to do: give [factors] and/or [stribeck]")
     return Scene(name=name, psd=psd, variants={k: dict(v) for k, v in variants.items()}, E_r=E_r, factors=factors,
                  stribeck=stribeck, seed=int(seed), description=str(data.get("description", "")), source=source)
+
+
+def _per_variant(where, table, variants) -> dict:
+    """Per-variant line-contact overrides: {variant: {radius|load|eta|tau1: value}}, all positive (tau1 >= 0)."""
+    _check_keys(where, table, variants.keys())
+    out = {}
+    for v, ch in table.items():
+        _check_keys(f"{where}.{v}", ch, ("radius", "load", "eta", "tau1"))
+        out[v] = {k: float(_num(f"{where}.{v}", k, x, lo=0.0, lo_open=(k != "tau1"))) for k, x in ch.items()}
+    return out
 
 
 def load_scene(path) -> Scene:

@@ -239,3 +239,16 @@ def test_far_field_loads_are_left_to_the_asymptotes(tmp_path):
     # the shipped scenes stay inside the near field: nothing is skipped there
     ff = plan(load_scene("studies/scenes/flow_factors.toml"), tmp_path / "o2")
     assert all(len(t.payload["loads"]) == 6 for t in ff.tasks if t.kind == "numerical")
+
+
+def test_per_variant_line_contact_overrides(tmp_path):
+    text = SMALL.split("[factors]")[0] + ('[stribeck]\nfactors = "analytic"\ntau1 = 1e6\nspeeds = { min = 0.1, max = 1.0, '
+                                          'n = 2 }\n\n[stribeck.per_variant]\nridges = { tau1 = 2.5e6, load = 50.0 }\n')
+    sc = load_scene(write_scene(tmp_path, text, "pv.toml"))
+    pay = {t.variant: t.payload for t in plan(sc, tmp_path / "o").tasks}
+    assert (pay["iso"]["tau1"], pay["iso"]["load"]) == (1e6, 100.0)
+    assert (pay["ridges"]["tau1"], pay["ridges"]["load"]) == (2.5e6, 50.0)
+    for bad, needle in (("nope = { tau1 = 1.0 }", "unknown key"), ("ridges = { colour = 1.0 }", "unknown key"),
+                        ("ridges = { load = -5.0 }", "load")):
+        with pytest.raises(SceneError, match=needle):
+            load_scene(write_scene(tmp_path, text.replace("ridges = { tau1 = 2.5e6, load = 50.0 }", bad), "bad.toml"))
