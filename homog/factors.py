@@ -23,7 +23,7 @@ from .reference import flow_factor_asymptotes
 from .reynolds import cell_factors
 from .surface import generate_surface
 
-__all__ = ["FactorTable", "factor_table", "combine_realizations"]
+__all__ = ["FactorTable", "factor_table", "surface_factor_table", "combine_realizations"]
 
 SCALARS = ("p_cont", "area_fraction", "phi_s", "phi_f", "phi_fs", "phi_fp", "phi_p_xx", "phi_p_yy", "phi_p_xy")
 
@@ -249,35 +249,63 @@ def factor_table(psd: SelfAffinePSD, *, E_r=None, pressures=None, separations=No
     t0 = time.perf_counter()
     for k in range(R):
         s = generate_surface(psd, shape, size, seed=seed + k, truncate=truncate)
-        rows = []
-        if rigid:
-            for i, d in enumerate(xs):
-                gap = np.maximum(d - (s.heights - s.heights.mean()), 0.0)
-                f = cell_factors(gap, s.size, hrms=s.hrms(), case=case, gap_cutoff=gap_cutoff, directions=directions)
-                rows.append(_row(f, float("nan")))
-        else:
-            solver = ContactSolver(s.heights, s.size, E_r=E_r, tol=contact_tol)
-            prev = None
-            for i, p in enumerate(xs):
-                r = solver.solve(pressure=p, initial=None if prev is None else prev.pressure)
-                if r.area_fraction >= 1.0:
-                    raise ValueError(f"pressures[{i}] = {p:.4g} Pa gives complete contact (no fluid left); use "
-                                     f"pressures below {float(solver.full_contact_pressure(0.0).max()):.4g} Pa")
-                prev = r
-                f = cell_factors(r, hrms=s.hrms(), case=case, gap_cutoff=gap_cutoff, directions=directions)
-                rows.append(_row(f, p))
-                if progress is not None:
-                    progress(k, i)
-        cols = {key: np.array([row[key] for row in rows]) for key in rows[0]}
-        mean_gap = cols.pop("mean_gap")
-        if directions == ("x",):
-            cols["phi_p_yy"], cols["perc_y"] = cols["phi_p_xx"].copy(), cols["perc_x"].copy()
-        tables.append(FactorTable(mean_gap=mean_gap, hrms=s.hrms(), columns=cols,
-                                  errors={key: np.zeros_like(mean_gap) for key in cols}, D=s.D(), case=case))
+        tables.append(_surface_table(s, xs, E_r=E_r, rigid=rigid, case=case, gap_cutoff=gap_cutoff,
+                                     contact_tol=contact_tol, directions=directions,
+                                     progress=None if progress is None else (lambda i, k=k: progress(k, i))))
     params = dict(psd=psd.parameters(), E_r=E_r, shape=list(shape), size=list(size), realizations=R, seed=seed,
                   case=case, rigid=rigid, truncate=truncate, gap_cutoff=gap_cutoff, directions=list(directions),
                   seconds=time.perf_counter() - t0, inputs=list(xs))
     return combine_realizations(tables, params=params)
+
+
+def _surface_table(s, xs, *, E_r, rigid, case, gap_cutoff, contact_tol, directions, progress=None) -> FactorTable:
+    """One surface: a warm-started contact load path (or rigid separations) and the cell problems per row."""
+    rows = []
+    if rigid:
+        for d in xs:
+            gap = np.maximum(d - (s.heights - s.heights.mean()), 0.0)
+            f = cell_factors(gap, s.size, hrms=s.hrms(), case=case, gap_cutoff=gap_cutoff, directions=directions)
+            rows.append(_row(f, float("nan")))
+    else:
+        solver = ContactSolver(s.heights, s.size, E_r=E_r, tol=contact_tol)
+        prev = None
+        for i, p in enumerate(xs):
+            r = solver.solve(pressure=p, initial=None if prev is None else prev.pressure)
+            if r.area_fraction >= 1.0:
+                raise ValueError(f"pressures[{i}] = {p:.4g} Pa gives complete contact (no fluid left); use "
+                                 f"pressures below {float(solver.full_contact_pressure(0.0).max()):.4g} Pa")
+            prev = r
+            f = cell_factors(r, hrms=s.hrms(), case=case, gap_cutoff=gap_cutoff, directions=directions)
+            rows.append(_row(f, p))
+            if progress is not None:
+                progress(i)
+    cols = {key: np.array([row[key] for row in rows]) for key in rows[0]}
+    mean_gap = cols.pop("mean_gap")
+    if tuple(directions) == ("x",):
+        cols["phi_p_yy"], cols["perc_y"] = cols["phi_p_xx"].copy(), cols["perc_x"].copy()
+    return FactorTable(mean_gap=mean_gap, hrms=s.hrms(), columns=cols,
+                       errors={key: np.zeros_like(mean_gap) for key in cols}, D=s.D(), case=case)
+
+
+def surface_factor_table(surface, *, E_r, pressures, case="A", gap_cutoff=None, contact_tol=None,
+                         directions=("x", "y")) -> FactorTable:
+    """Factor table of one given surface (a measured topography, :meth:`homog.Surface.from_file`): a contact
+    load path over ``pressures`` (Pa) and the cell problems per row; no realizations, so ``*_err`` are 0.
+    The surface is treated as periodic (a measured map should be levelled and made periodic first)."""
+    if not hasattr(surface, "heights") or not hasattr(surface, "size"):
+        raise ValueError(f"surface must be a homog.Surface, got {type(surface).__name__}")
+    E_r = V.positive("E_r", E_r)
+    xs = [V.positive("pressures[i]", p) for p in pressures]
+    directions = tuple(directions)
+    if "x" not in directions or not set(directions) <= {"x", "y"}:
+        raise ValueError(f"directions = {directions!r}; allowed: ('x', 'y') or ('x',)")
+    t0 = time.perf_counter()
+    t = _surface_table(surface, xs, E_r=E_r, rigid=False, case=case, gap_cutoff=gap_cutoff, contact_tol=contact_tol,
+                       directions=directions)
+    params = dict(source=(getattr(surface, "info", None) or {}).get("source", "surface"), E_r=E_r, shape=list(surface.heights.shape), size=list(surface.size), case=case,
+                  gap_cutoff=gap_cutoff, directions=list(directions), seconds=time.perf_counter() - t0,
+                  inputs=list(xs))
+    return combine_realizations([t], params=params)
 
 
 def combine_realizations(tables, *, params=None) -> FactorTable:

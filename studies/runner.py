@@ -124,6 +124,8 @@ def plan(scene: Scene, out) -> Plan:
     tdir = _task_dir(scene, out)
     tasks, notes = [], []
     f = scene.factors
+    if scene.topography is not None:
+        return _plan_topography(scene, out, tdir)
     for v in scene.variants:
         psd = scene.psd_of(v)
         q1_used = psd.q1
@@ -190,6 +192,46 @@ def _loads_needing_cells(psd, q1, E_r, f, variant, notes):
     return loads[keep].tolist()
 
 
+def load_topography(path):
+    """A measured map: our HDF5 (dataset ``heights``, :func:`homog.io.write_surface`) or any format
+    SurfaceTopography reads (:meth:`homog.Surface.from_file`)."""
+    from homog import Surface
+    from homog.io import read_surface
+
+    if str(path).endswith(".h5"):
+        with h5py.File(path, "r") as f:
+            return read_surface(f["heights"])
+    return Surface.from_file(path)
+
+
+def _plan_topography(scene, out, tdir) -> Plan:
+    """One measured map: a numerical task over the loads (its own grid and size), then the optional Stribeck."""
+    f, s = scene.factors, scene.stribeck
+    surf = load_topography(scene.topography["file"])
+    n = surf.heights.shape
+    slope = surf.rms_slope()
+    notes = [f"measured map {scene.topography['file']} ({n[0]} x {n[1]}, {surf.size[0]:.3g} x {surf.size[1]:.3g} m, "
+             f"h_rms {surf.hrms():.3g} m, rms slope {slope:.3g}): its own grid, one 'realization'"]
+    tasks = []
+    if f is not None:
+        payload = dict(kind="topography", file=scene.topography["file"], sha256=scene.topography["sha256"],
+                       E_r=scene.E_r, pressures=(f.loads.values() * scene.E_r * slope).tolist(), case=f.case,
+                       gap_cutoff=f.gap_cutoff)
+        cost = _SECONDS_PER_LOAD_256 * f.loads.n * (n[0] * n[1] / 256 ** 2) * math.log(max(n)) / math.log(256)
+        tasks.append(Task(id="numerical/measured/r0", kind="numerical", variant="measured", payload=payload,
+                          cost=cost, path=Path()))
+    if s is not None:
+        payload = dict(kind="stribeck", psd=None, q1=None, E_r=scene.E_r, factors="numerical",
+                       **s.for_variant("measured"), speeds=s.speeds.values().tolist(), nodes=s.nodes, case=s.case,
+                       needs=[t.id for t in tasks])
+        tasks.append(Task(id="stribeck/measured", kind="stribeck", variant="measured", payload=payload,
+                          cost=0.7 * s.speeds.n * s.nodes / 201, path=Path()))
+    for t in tasks:
+        t.path = tdir / (t.id.replace("/", "__") + f"-{t.key}.h5")
+        t.done = t.path.exists()
+    return Plan(scene=scene, out=Path(out), tasks=tasks, notes=notes)
+
+
 # ---------------------------------------------------------------------- the worker side
 def _psd(payload):
     from homog import SelfAffinePSD
@@ -204,12 +246,19 @@ def execute(payload: dict, path: str, needs: dict | None = None) -> str:
     from meanfield.flowfactors import persson_table
     from meanfield.linecontact import LineContact
 
+    from homog.factors import surface_factor_table
+
     t0 = time.perf_counter()
     kind = payload["kind"]
-    psd = _psd(payload)
+    psd = _psd(payload) if payload.get("psd") is not None else None
     with atomic_h5(path) as f:
         f.attrs["task"] = json.dumps(payload, default=str)
-        if kind == "numerical":
+        if kind == "topography":
+            surf = load_topography(payload["file"])
+            tab = surface_factor_table(surf, E_r=payload["E_r"], pressures=payload["pressures"], case=payload["case"],
+                                       gap_cutoff=payload["gap_cutoff"] * surf.hrms())
+            tab.to_hdf5(f.create_group("factors"))
+        elif kind == "numerical":
             tab = factor_table(psd, E_r=payload["E_r"], pressures=np.array(payload["loads"]) * payload["E_r"]
                                * psd.rms_slope, shape=(payload["n"], payload["n"]), size=(payload["L"],) * 2,
                                seed=payload["seed"], case=payload["case"], gap_cutoff=payload["gap_cutoff"] * psd.hrms,
@@ -370,7 +419,10 @@ def merge(p: Plan) -> Path:
         f.attrs["seed"] = scene.seed
         for v in scene.variants:
             g = f.create_group(v)
-            g.attrs["psd"] = json.dumps(scene.psd_of(v).parameters())
+            if scene.topography is None:
+                g.attrs["psd"] = json.dumps(scene.psd_of(v).parameters())
+            else:
+                g.attrs["topography"] = json.dumps(scene.topography)
             num = [t for t in p.tasks if t.variant == v and t.kind == "numerical"]
             if num:
                 merge_tables([_read_table(t.path) for t in num]).to_hdf5(g.create_group("numerical"))

@@ -153,6 +153,7 @@ class Scene:
     stribeck: StribeckSpec | None
     seed: int = 0
     description: str = ""
+    topography: dict | None = None  # {"file": absolute path, "sha256": content hash} of a measured map
     source: str = field(default="", compare=False)
 
     def psd_of(self, variant) -> SelfAffinePSD:
@@ -171,8 +172,12 @@ class Scene:
 
 def parse_scene(data: dict, *, where="scene", source="") -> Scene:
     """Validate a scene from a parsed TOML dict."""
-    _check_keys(where, data, ("name", "description", "seed", "psd", "variants", "material", "factors", "stribeck"),
-                ("name", "psd", "material"))
+    _check_keys(where, data, ("name", "description", "seed", "psd", "variants", "material", "factors", "stribeck",
+                              "topography"), ("name", "material"))
+    if ("psd" in data) == ("topography" in data):
+        _err(where, "give exactly one of [psd] (synthetic surfaces) and [topography] (a measured map)")
+    if "topography" in data:
+        return _topography_scene(data, where=where, source=source)
     name = data["name"]
     if not isinstance(name, str) or not name.replace("_", "").replace("-", "").isalnum():
         _err(where, f"name = {name!r} must be a word of letters, digits, '_' or '-'")
@@ -245,6 +250,30 @@ def parse_scene(data: dict, *, where="scene", source="") -> Scene:
         _err(where, "nothing to do: give [factors] and/or [stribeck]")
     return Scene(name=name, psd=psd, variants={k: dict(v) for k, v in variants.items()}, E_r=E_r, factors=factors,
                  stribeck=stribeck, seed=int(seed), description=str(data.get("description", "")), source=source)
+
+
+def _topography_scene(data, *, where, source) -> Scene:
+    """A scene on one measured height map: numerical factors only (Persson's theory needs a model spectrum)."""
+    w = f"{where}.topography"
+    _check_keys(w, data["topography"], ("file",), ("file",))
+    if "variants" in data:
+        _err(where, "[variants] needs [psd]; a [topography] scene has the single variant 'measured'")
+    base = Path(where).parent if where != "scene" else Path(".")
+    path = (base / data["topography"]["file"]).resolve()
+    if not path.is_file():
+        _err(w, f"file = {data['topography']['file']!r}: {path} does not exist")
+    f = data.get("factors", {})
+    if list(f.get("sources", ["numerical"])) != ["numerical"]:
+        _err(f"{where}.factors", "sources must be ['numerical'] for a measured topography (no model spectrum)")
+    stub = {k: v for k, v in data.items() if k != "topography"}
+    stub["psd"] = dict(q0=1.0, qr=2.0, q1=4.0, hurst=0.8, hrms=1.0)  # placeholder to reuse the validation
+    stub["variants"] = {"measured": {}}
+    sc = parse_scene({**stub, "factors": {**f, "sources": ["numerical"]}} if "factors" in data else stub,
+                     where=where, source=source)
+    digest = hashlib.sha256(path.read_bytes()).hexdigest()[:16]
+    return Scene(name=sc.name, psd={}, variants={"measured": {}}, E_r=sc.E_r, factors=sc.factors,
+                 stribeck=sc.stribeck, seed=sc.seed, description=sc.description,
+                 topography=dict(file=str(path), sha256=digest), source=source)
 
 
 def _per_variant(where, table, variants) -> dict:

@@ -252,3 +252,45 @@ def test_per_variant_line_contact_overrides(tmp_path):
                         ("ridges = { load = -5.0 }", "load")):
         with pytest.raises(SceneError, match=needle):
             load_scene(write_scene(tmp_path, text.replace("ridges = { tau1 = 2.5e6, load = 50.0 }", bad), "bad.toml"))
+
+
+def test_scene_on_a_measured_topography(tmp_path):
+    # a "measured" map (here a generated surface written with homog.io): its own grid and size, one task, the
+    # same numbers as surface_factor_table on the map; the file's content hash decides reuse
+    from homog import SelfAffinePSD, generate_surface
+    from homog.factors import surface_factor_table
+    from homog.io import atomic_h5, write_surface
+
+    s = generate_surface(SelfAffinePSD(q0=2e3, qr=4e3, q1=1.6e4, hurst=0.8, hrms=1e-6, tripp=2.0), (64, 64),
+                         (2 * np.pi / 2e3,) * 2, seed=5)
+    with atomic_h5(tmp_path / "map.h5") as f:
+        write_surface(f, s)
+    text = """
+name = "measured"
+[topography]
+file = "map.h5"
+[material]
+E_r = 6.67e6
+[factors]
+loads = { min = 1e-2, max = 1e-1, n = 3 }
+[stribeck]
+factors = "numerical"
+speeds = { min = 0.1, max = 1.0, n = 2 }
+nodes = 61
+"""
+    sc = load_scene(write_scene(tmp_path, text, "m.toml"))
+    assert list(sc.variants) == ["measured"] and len(sc.topography["sha256"]) == 16
+    p = plan(sc, tmp_path / "out")
+    assert [t.kind for t in p.tasks] == ["numerical", "stribeck"] and "measured map" in p.describe()
+    store = run(sc, tmp_path / "out", executor=make_executor_serial())
+    ref = surface_factor_table(s, E_r=6.67e6, pressures=np.array(p.tasks[0].payload["pressures"]),
+                               gap_cutoff=1e-3 * s.hrms())
+    with h5py.File(store) as f:
+        np.testing.assert_array_equal(f["measured/numerical/phi_p_xx"][()], ref.phi_p_xx)
+        assert f["measured/stribeck/mu"].shape == (2,)
+    for bad, needle in (('sources = ["analytic"]', "sources must be"), ("", "does not exist")):
+        t2 = text.replace("loads = {", f"{bad}\nloads = {{") if bad else text.replace("map.h5", "nope.h5")
+        with pytest.raises(SceneError, match=needle):
+            load_scene(write_scene(tmp_path, t2, "bad.toml"))
+    with pytest.raises(SceneError, match="exactly one"):
+        load_scene(write_scene(tmp_path, text.replace("[material]", "[psd]\nq0 = 1.0\n[material]"), "both.toml"))
