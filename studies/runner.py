@@ -154,20 +154,30 @@ def plan(scene: Scene, out) -> Plan:
             tasks.append(Task(id=f"analytic/{v}", kind="analytic", variant=v, payload=payload, cost=0.2,
                               path=Path()))
         if scene.stribeck is not None:
-            s = scene.stribeck
-            payload = dict(kind="stribeck", psd=psd.parameters(), q1=psd.q1, E_r=scene.E_r, factors=s.factors,
-                           **s.for_variant(v), speeds=s.speeds.values().tolist(), nodes=s.nodes, case=s.case)
-            if s.factors == "numerical":
-                payload["needs"] = [t.id for t in tasks if t.kind == "numerical" and t.variant == v]
-                payload["q1"] = q1_used
-            else:
+            if scene.stribeck.factors == "analytic":
                 notes.append(f"{v}: Stribeck on analytic factors -> no contact solves")
-            tasks.append(Task(id=f"stribeck/{v}", kind="stribeck", variant=v, payload=payload,
-                              cost=0.7 * s.speeds.n * s.nodes / 201, path=Path()))
+            tasks.append(_stribeck_task(scene, v, tasks, psd=psd.parameters(),
+                                        q1=q1_used if scene.stribeck.factors == "numerical" else psd.q1))
+    return _finish(scene, out, tdir, tasks, sorted(set(notes)))
+
+
+def _stribeck_task(scene, v, tasks, *, psd, q1) -> Task:
+    """The Stribeck curve of variant v; on numerical factors it waits for that variant's factor tasks."""
+    s = scene.stribeck
+    payload = dict(kind="stribeck", psd=psd, q1=q1, E_r=scene.E_r, factors=s.factors, **s.for_variant(v),
+                   speeds=s.speeds.values().tolist(), nodes=s.nodes, case=s.case)
+    if s.factors == "numerical":
+        payload["needs"] = [t.id for t in tasks if t.kind == "numerical" and t.variant == v]
+    return Task(id=f"stribeck/{v}", kind="stribeck", variant=v, payload=payload,
+                cost=0.7 * s.speeds.n * s.nodes / 201, path=Path())
+
+
+def _finish(scene, out, tdir, tasks, notes) -> Plan:
+    """File names from the tasks' content hashes; a task whose file exists is done (reused)."""
     for t in tasks:
         t.path = tdir / (t.id.replace("/", "__") + f"-{t.key}.h5")
         t.done = t.path.exists()
-    return Plan(scene=scene, out=out, tasks=tasks, notes=sorted(set(notes)))
+    return Plan(scene=scene, out=Path(out), tasks=tasks, notes=notes)
 
 
 def _loads_needing_cells(psd, q1, E_r, f, variant, notes):
@@ -221,15 +231,8 @@ def _plan_topography(scene, out, tdir) -> Plan:
         tasks.append(Task(id="numerical/measured/r0", kind="numerical", variant="measured", payload=payload,
                           cost=cost, path=Path()))
     if s is not None:
-        payload = dict(kind="stribeck", psd=None, q1=None, E_r=scene.E_r, factors="numerical",
-                       **s.for_variant("measured"), speeds=s.speeds.values().tolist(), nodes=s.nodes, case=s.case,
-                       needs=[t.id for t in tasks])
-        tasks.append(Task(id="stribeck/measured", kind="stribeck", variant="measured", payload=payload,
-                          cost=0.7 * s.speeds.n * s.nodes / 201, path=Path()))
-    for t in tasks:
-        t.path = tdir / (t.id.replace("/", "__") + f"-{t.key}.h5")
-        t.done = t.path.exists()
-    return Plan(scene=scene, out=Path(out), tasks=tasks, notes=notes)
+        tasks.append(_stribeck_task(scene, "measured", tasks, psd=None, q1=None))
+    return _finish(scene, out, tdir, tasks, notes)
 
 
 # ---------------------------------------------------------------------- the worker side

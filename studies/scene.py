@@ -176,104 +176,104 @@ def parse_scene(data: dict, *, where="scene", source="") -> Scene:
                               "topography"), ("name", "material"))
     if ("psd" in data) == ("topography" in data):
         _err(where, "give exactly one of [psd] (synthetic surfaces) and [topography] (a measured map)")
-    if "topography" in data:
-        return _topography_scene(data, where=where, source=source)
     name = data["name"]
     if not isinstance(name, str) or not name.replace("_", "").replace("-", "").isalnum():
         _err(where, f"name = {name!r} must be a word of letters, digits, '_' or '-'")
     seed = _num(where, "seed", data.get("seed", 0), lo=0, integer=True)
-    _check_keys(f"{where}.psd", data["psd"], PSD_KEYS, ("q0", "qr", "hurst"))
-    variants = data.get("variants", {"base": {}})
-    if not isinstance(variants, dict) or not variants:
-        _err(f"{where}.variants", "needs at least one variant")
-    for vn, ch in variants.items():
-        _check_keys(f"{where}.variants.{vn}", ch, PSD_KEYS)
-    psd = dict(data["psd"])
-    for vn in variants:  # every variant must build (SelfAffinePSD checks ranges and names the parameter)
-        try:
-            SelfAffinePSD(**{**psd, **variants[vn]})
-        except (TypeError, ValueError) as e:
-            _err(f"{where}.variants.{vn}", f"spectrum does not validate: {e}")
+    topography = None
+    if "topography" in data:  # one measured map: numerical factors only (Persson needs a model spectrum)
+        topography = _topography(f"{where}.topography", data["topography"], where)
+        if "variants" in data:
+            _err(where, "[variants] needs [psd]; a [topography] scene has the single variant 'measured'")
+        psd, variants = {}, {"measured": {}}
+    else:
+        _check_keys(f"{where}.psd", data["psd"], PSD_KEYS, ("q0", "qr", "hurst"))
+        variants = data.get("variants", {"base": {}})
+        if not isinstance(variants, dict) or not variants:
+            _err(f"{where}.variants", "needs at least one variant")
+        for vn, ch in variants.items():
+            _check_keys(f"{where}.variants.{vn}", ch, PSD_KEYS)
+        psd = dict(data["psd"])
+        for vn in variants:  # every variant must build (SelfAffinePSD checks ranges and names the parameter)
+            try:
+                SelfAffinePSD(**{**psd, **variants[vn]})
+            except (TypeError, ValueError) as e:
+                _err(f"{where}.variants.{vn}", f"spectrum does not validate: {e}")
     _check_keys(f"{where}.material", data["material"], ("E_r",), ("E_r",))
     E_r = float(_num(f"{where}.material", "E_r", data["material"]["E_r"], lo=0.0, lo_open=True))
-    factors = stribeck = None
-    if "factors" in data:
-        w = f"{where}.factors"
-        f = data["factors"]
-        _check_keys(w, f, {k for k in FactorsSpec.__dataclass_fields__})
-        d = FactorsSpec()
-        src = tuple(f.get("sources", d.sources))
-        if not src or any(s not in ("numerical", "analytic") for s in src):
-            _err(w, f"sources = {list(src)!r}; allowed: a non-empty subset of ['numerical', 'analytic']")
-        case = f.get("case", d.case)
-        if case not in ("A", "B"):
-            _err(w, f"case = {case!r}; allowed: 'A', 'B'")
-        shear = f.get("shear", d.shear)
-        if shear not in ("paper", "emt"):
-            _err(w, f"shear = {shear!r}; allowed: 'paper', 'emt'")
-        factors = FactorsSpec(
-            sources=src,
-            loads=Range.parse(w, "loads", f["loads"]) if "loads" in f else d.loads,
-            separations=Range.parse(w, "separations", f["separations"]) if "separations" in f else d.separations,
-            realizations=int(_num(w, "realizations", f.get("realizations", d.realizations), lo=1, hi=1000,
-                                  integer=True)),
-            accuracy=float(_num(w, "accuracy", f.get("accuracy", d.accuracy), lo=0.005, hi=0.5)),
-            max_grid=int(_num(w, "max_grid", f.get("max_grid", d.max_grid), lo=16, hi=8192, integer=True)),
-            cells=int(_num(w, "cells", f.get("cells", d.cells), lo=1, hi=16, integer=True)),
-            case=case,
-            gap_cutoff=float(_num(w, "gap_cutoff", f.get("gap_cutoff", d.gap_cutoff), lo=0.0, hi=0.5,
-                                  lo_open=True)),
-            shear=shear)
-    if "stribeck" in data:
-        w = f"{where}.stribeck"
-        s = data["stribeck"]
-        _check_keys(w, s, {k for k in StribeckSpec.__dataclass_fields__})
-        d = StribeckSpec()
-        src = s.get("factors", d.factors)
-        if src not in ("analytic", "numerical"):
-            _err(w, f"factors = {src!r}; allowed: 'analytic', 'numerical'")
-        if src == "numerical" and (factors is None or "numerical" not in factors.sources):
-            _err(w, "factors = 'numerical' needs [factors] with 'numerical' in sources")
-        case = s.get("case", d.case)
-        if case not in ("A", "B"):
-            _err(w, f"case = {case!r}; allowed: 'A', 'B'")
-        stribeck = StribeckSpec(
-            factors=src,
-            radius=float(_num(w, "radius", s.get("radius", d.radius), lo=0.0, lo_open=True)),
-            load=float(_num(w, "load", s.get("load", d.load), lo=0.0, lo_open=True)),
-            eta=float(_num(w, "eta", s.get("eta", d.eta), lo=0.0, lo_open=True)),
-            tau1=float(_num(w, "tau1", s.get("tau1", d.tau1), lo=0.0)),
-            speeds=Range.parse(w, "speeds", s["speeds"]) if "speeds" in s else d.speeds,
-            nodes=int(_num(w, "nodes", s.get("nodes", d.nodes), lo=21, hi=20001, integer=True)),
-            case=case, per_variant=_per_variant(f"{w}.per_variant", s.get("per_variant", {}), variants))
+    default_sources = ("numerical",) if topography else FactorsSpec().sources
+    factors = _factors(where, data["factors"], default_sources) if "factors" in data else None
+    if topography and factors is not None and factors.sources != ("numerical",):
+        _err(f"{where}.factors", "sources must be ['numerical'] for a measured topography (no model spectrum)")
+    stribeck = _stribeck(where, data["stribeck"], factors, variants) if "stribeck" in data else None
+    if topography and stribeck is not None and stribeck.factors != "numerical":
+        _err(f"{where}.stribeck", "factors must be 'numerical' for a measured topography (no model spectrum)")
     if factors is None and stribeck is None:
         _err(where, "nothing to do: give [factors] and/or [stribeck]")
     return Scene(name=name, psd=psd, variants={k: dict(v) for k, v in variants.items()}, E_r=E_r, factors=factors,
-                 stribeck=stribeck, seed=int(seed), description=str(data.get("description", "")), source=source)
+                 stribeck=stribeck, seed=int(seed), description=str(data.get("description", "")),
+                 topography=topography, source=source)
 
 
-def _topography_scene(data, *, where, source) -> Scene:
-    """A scene on one measured height map: numerical factors only (Persson's theory needs a model spectrum)."""
-    w = f"{where}.topography"
-    _check_keys(w, data["topography"], ("file",), ("file",))
-    if "variants" in data:
-        _err(where, "[variants] needs [psd]; a [topography] scene has the single variant 'measured'")
+def _topography(w, table, where) -> dict:
+    """The map's absolute path (relative to the scene file) and its content hash (identifies its results)."""
+    _check_keys(w, table, ("file",), ("file",))
     base = Path(where).parent if where != "scene" else Path(".")
-    path = (base / data["topography"]["file"]).resolve()
+    path = (base / table["file"]).resolve()
     if not path.is_file():
-        _err(w, f"file = {data['topography']['file']!r}: {path} does not exist")
-    f = data.get("factors", {})
-    if list(f.get("sources", ["numerical"])) != ["numerical"]:
-        _err(f"{where}.factors", "sources must be ['numerical'] for a measured topography (no model spectrum)")
-    stub = {k: v for k, v in data.items() if k != "topography"}
-    stub["psd"] = dict(q0=1.0, qr=2.0, q1=4.0, hurst=0.8, hrms=1.0)  # placeholder to reuse the validation
-    stub["variants"] = {"measured": {}}
-    sc = parse_scene({**stub, "factors": {**f, "sources": ["numerical"]}} if "factors" in data else stub,
-                     where=where, source=source)
-    digest = hashlib.sha256(path.read_bytes()).hexdigest()[:16]
-    return Scene(name=sc.name, psd={}, variants={"measured": {}}, E_r=sc.E_r, factors=sc.factors,
-                 stribeck=sc.stribeck, seed=sc.seed, description=sc.description,
-                 topography=dict(file=str(path), sha256=digest), source=source)
+        _err(w, f"file = {table['file']!r}: {path} does not exist")
+    return dict(file=str(path), sha256=hashlib.sha256(path.read_bytes()).hexdigest()[:16])
+
+
+def _factors(where, f, default_sources) -> FactorsSpec:
+    w = f"{where}.factors"
+    _check_keys(w, f, {k for k in FactorsSpec.__dataclass_fields__})
+    d = FactorsSpec()
+    src = tuple(f.get("sources", default_sources))
+    if not src or any(s not in ("numerical", "analytic") for s in src):
+        _err(w, f"sources = {list(src)!r}; allowed: a non-empty subset of ['numerical', 'analytic']")
+    case = f.get("case", d.case)
+    if case not in ("A", "B"):
+        _err(w, f"case = {case!r}; allowed: 'A', 'B'")
+    shear = f.get("shear", d.shear)
+    if shear not in ("paper", "emt"):
+        _err(w, f"shear = {shear!r}; allowed: 'paper', 'emt'")
+    return FactorsSpec(
+        sources=src,
+        loads=Range.parse(w, "loads", f["loads"]) if "loads" in f else d.loads,
+        separations=Range.parse(w, "separations", f["separations"]) if "separations" in f else d.separations,
+        realizations=int(_num(w, "realizations", f.get("realizations", d.realizations), lo=1, hi=1000,
+                              integer=True)),
+        accuracy=float(_num(w, "accuracy", f.get("accuracy", d.accuracy), lo=0.005, hi=0.5)),
+        max_grid=int(_num(w, "max_grid", f.get("max_grid", d.max_grid), lo=16, hi=8192, integer=True)),
+        cells=int(_num(w, "cells", f.get("cells", d.cells), lo=1, hi=16, integer=True)),
+        case=case,
+        gap_cutoff=float(_num(w, "gap_cutoff", f.get("gap_cutoff", d.gap_cutoff), lo=0.0, hi=0.5,
+                              lo_open=True)),
+        shear=shear)
+
+
+def _stribeck(where, s, factors, variants) -> StribeckSpec:
+    w = f"{where}.stribeck"
+    _check_keys(w, s, {k for k in StribeckSpec.__dataclass_fields__})
+    d = StribeckSpec()
+    src = s.get("factors", d.factors)
+    if src not in ("analytic", "numerical"):
+        _err(w, f"factors = {src!r}; allowed: 'analytic', 'numerical'")
+    if src == "numerical" and (factors is None or "numerical" not in factors.sources):
+        _err(w, "factors = 'numerical' needs [factors] with 'numerical' in sources")
+    case = s.get("case", d.case)
+    if case not in ("A", "B"):
+        _err(w, f"case = {case!r}; allowed: 'A', 'B'")
+    return StribeckSpec(
+        factors=src,
+        radius=float(_num(w, "radius", s.get("radius", d.radius), lo=0.0, lo_open=True)),
+        load=float(_num(w, "load", s.get("load", d.load), lo=0.0, lo_open=True)),
+        eta=float(_num(w, "eta", s.get("eta", d.eta), lo=0.0, lo_open=True)),
+        tau1=float(_num(w, "tau1", s.get("tau1", d.tau1), lo=0.0)),
+        speeds=Range.parse(w, "speeds", s["speeds"]) if "speeds" in s else d.speeds,
+        nodes=int(_num(w, "nodes", s.get("nodes", d.nodes), lo=21, hi=20001, integer=True)),
+        case=case, per_variant=_per_variant(f"{w}.per_variant", s.get("per_variant", {}), variants))
 
 
 def _per_variant(where, table, variants) -> dict:

@@ -288,6 +288,8 @@ nodes = 61
     with h5py.File(store) as f:
         np.testing.assert_array_equal(f["measured/numerical/phi_p_xx"][()], ref.phi_p_xx)
         assert f["measured/stribeck/mu"].shape == (2,)
+    with pytest.raises(SceneError, match="factors must be 'numerical'"):
+        load_scene(write_scene(tmp_path, text.replace('factors = "numerical"', 'factors = "analytic"'), "an.toml"))
     for bad, needle in (('sources = ["analytic"]', "sources must be"), ("", "does not exist")):
         t2 = text.replace("loads = {", f"{bad}\nloads = {{") if bad else text.replace("map.h5", "nope.h5")
         with pytest.raises(SceneError, match=needle):
