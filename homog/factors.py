@@ -122,63 +122,97 @@ class FactorTable:
         Inside the table: monotone cubic (PCHIP) in u_mean, log(p_cont) for the pressure.
         Above it: the large-separation asymptotes of THEORY.md, matched continuously
         (the table-minus-asymptote difference decays as (u_last/u)^4).  Below it:
-        the last value is held and p_cont is extrapolated log-linearly.  Never NaN.
+        the last value is held, phi_s scales with u_mean (the Couette flux keeps its sign) and p_cont
+        follows a power law u^-m with the end slope (it diverges as u -> 0).  Never NaN.
         """
         u = np.atleast_1d(np.asarray(mean_gap, dtype=float))
         if np.any(~np.isfinite(u)) or np.any(u <= 0):
             raise ValueError("mean_gap must be finite and > 0")
-        order = np.argsort(self.mean_gap)
-        ut = self.mean_gap[order]
-        out = {}
-        lo, hi = ut[0], ut[-1]
+        lo, hi, cols = self._interpolants()
         uc = np.clip(u, lo, hi)
         asym = flow_factor_asymptotes(u / self.hrms, D=self.D, case=self.case)
+        out = {}
+        for name in SCALARS:
+            kind, f, c = cols[name]
+            if kind == "nan":
+                out[name] = np.full_like(u, np.nan)
+            elif kind == "log":
+                # above the table: log-linear (exponential, eq 3) with the end slope; below it: a power law
+                # p ~ u^-m with the end slope, which diverges as u -> 0 as contact pressure must (a held or
+                # exponential continuation stays bounded, and a load above it would have nowhere to go); C1
+                ly_lo, m_lo, ly_hi, d_hi = c
+                val = f(uc) if f is not None else np.full_like(u, ly_lo)
+                below = ly_lo - m_lo * np.log(np.minimum(u, lo) / lo)
+                out[name] = np.exp(np.where(u < lo, below, np.where(u > hi, ly_hi + d_hi * (u - hi), val)))
+            else:
+                val = f(uc) if f is not None else np.full_like(u, c[0])
+                if name == "phi_s":
+                    # below the table phi_s scales with u_mean, so the Couette flux u + h phi_s keeps its sign
+                    # and goes to 0 with u (held, it would turn negative: flow against the sliding)
+                    val = np.where(u < lo, c[0] * u / lo, val)
+                if kind == "asym":  # f = a + (y_hi - a_hi) (hi/u)^k, value and slope matched at hi
+                    gap0, k = c[1], c[2]
+                    val = np.where(u > hi, asym[c[3]] + gap0 * (hi / u) ** k, val)
+                elif kind == "pow4":
+                    val = np.where(u > hi, c[0] * (hi / u) ** 4, val)
+                elif kind == "exp":  # exponential continuation with the spline's logarithmic slope (C1)
+                    val = np.where(u > hi, c[0] * np.exp(c[1] * (u - hi)), val)
+                out[name] = val
+        return out
+
+    def _interpolants(self):
+        """Splines and edge continuations of every column, built once (the table is immutable)."""
+        cached = self.__dict__.get("_cache")
+        if cached is not None:
+            return cached
+        order = np.argsort(self.mean_gap)
+        ut = self.mean_gap[order]
+        lo, hi = ut[0], ut[-1]
         asym_hi = flow_factor_asymptotes(hi / self.hrms, D=self.D, case=self.case)
         amap = dict(phi_p_xx="phi_p", phi_p_yy="phi_p_yy", phi_fp="phi_fp", phi_fs="phi_fs", phi_s="phi_s",
                     phi_f="phi_f")
+        cols = {}
         for name in SCALARS:
             y = self.columns[name][order]
             if name == "p_cont":
-                if np.all(np.isfinite(y)) and np.all(y > 0):
-                    ly = np.log(y)
-                    if len(ut) > 1:
-                        f = PchipInterpolator(ut, ly)
-                        d = f.derivative()
-                        # log-linear (exponential, eq 3) continuation with the end slopes of the spline: C1
-                        val = np.where(u < lo, ly[0] + float(d(lo)) * (u - lo),
-                                       np.where(u > hi, ly[-1] + float(d(hi)) * (u - hi), f(uc)))
-                    else:
-                        val = np.full_like(u, ly[0])
-                    out[name] = np.exp(val)
+                if not (np.all(np.isfinite(y)) and np.all(y > 0)):
+                    cols[name] = ("nan", None, None)
+                    continue
+                ly = np.log(y)
+                if len(ut) > 1:
+                    f = PchipInterpolator(ut, ly)
+                    d = f.derivative()
+                    m_lo = max(-lo * float(d(lo)), 0.0)  # d ln p / d ln u = -m at the first row
+                    cols[name] = ("log", f, (ly[0], m_lo, ly[-1], float(d(hi))))
                 else:
-                    out[name] = np.full_like(u, np.nan)
+                    cols[name] = ("log", None, (ly[0], 0.0, ly[0], 0.0))
                 continue
             if len(ut) > 1:
                 f = PchipInterpolator(ut, y)
-                val = f(uc)
                 dy_hi = float(f.derivative()(hi))
             else:
-                val, dy_hi = np.full_like(u, y[0]), 0.0
+                f, dy_hi = None, 0.0
             if name in amap:
-                a, a_hi = asym[amap[name]], asym_hi[amap[name]]
-                # match value and slope at the table edge: f = a + (y_hi - a_hi) (hi/u)^k with
-                # k = hi (a'(hi) - y'(hi)) / (y_hi - a_hi), kept in [2, 20] so the correction decays
+                a_hi = asym_hi[amap[name]]
+                # match value and slope at the table edge: k = hi (a'(hi) - y'(hi)) / (y_hi - a_hi), kept in
+                # [2, 20] so the correction decays
                 eps = 1e-6 * hi
                 a_p = flow_factor_asymptotes((hi + eps) / self.hrms, D=self.D, case=self.case)[amap[name]]
                 a_m = flow_factor_asymptotes((hi - eps) / self.hrms, D=self.D, case=self.case)[amap[name]]
                 da = float(a_p - a_m) / (2 * eps)
                 gap0 = float(y[-1] - a_hi)
                 k = hi * (da - dy_hi) / gap0 if abs(gap0) > 1e-300 else 4.0
-                k = min(max(k, 2.0), 20.0)
-                val = np.where(u > hi, a + gap0 * (hi / u) ** k, val)
+                cols[name] = ("asym", f, (y[0], gap0, min(max(k, 2.0), 20.0), amap[name]))
             elif name == "phi_p_xy":
-                val = np.where(u > hi, y[-1] * (hi / u) ** 4, val)
+                cols[name] = ("pow4", f, (y[-1],))
             elif name == "area_fraction":
-                # exponential continuation with the spline's logarithmic slope at the edge (C1)
                 s_log = dy_hi / y[-1] if y[-1] > 0 else -1.0 / self.hrms
-                val = np.where(u > hi, y[-1] * np.exp(min(s_log, 0.0) * (u - hi)), val)
-            out[name] = val
-        return out
+                cols[name] = ("exp", f, (y[-1], min(s_log, 0.0)))
+            else:
+                cols[name] = ("plain", f, (y[0],))
+        cached = (lo, hi, cols)
+        object.__setattr__(self, "_cache", cached)  # frozen dataclass: a private, derived attribute
+        return cached
 
     # ------------------------------------------------------------------ storage
     def to_hdf5(self, group):

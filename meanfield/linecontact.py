@@ -66,7 +66,9 @@ def _log_kernel(X):
 @dataclass(frozen=True, eq=False)
 class LineContactResult:
     """One steady solution (SI units).  Friction parts are coefficients (force / normal force) on the
-    cylinder (upper body); ``balance`` is the relative residual of the tangential balance (eq 31)."""
+    cylinder (upper body); ``balance`` is the relative residual of the tangential balance (eq 31);
+    ``info["mass_balance"]`` the largest Reynolds flux defect of a pressurized control volume relative to
+    the throughput."""
 
     speed: float
     mu: float
@@ -115,6 +117,11 @@ class LineContact:
         self.outlet = V.positive("outlet", outlet)
         if factors is not None and not hasattr(factors, "interpolate"):
             raise ValueError("factors must provide interpolate(u) (e.g. a homog.FactorTable) or be None")
+        # phi_s and phi_fs change sign between the cases (eq 8); a table made for the other case would
+        # silently reverse the roughness-induced Couette flow
+        if factors is not None and getattr(factors, "case", self.case) != self.case:
+            raise ValueError(f"case = {self.case!r} but the factor table was made for case {factors.case!r}; "
+                             "build the table with the same case")
         self.factors = factors
         self.phi_p_min = V.real("phi_p_min", phi_p_min, lo=0.0, hi=1.0, lo_open=True)
         self.fb_eps = V.real("fb_eps", fb_eps, lo=0.0, hi=1e-3)
@@ -186,27 +193,31 @@ class LineContact:
                     phifs=f0["phi_fs"], phifp=f0["phi_fp"])
 
     # ------------------------------------------------------------------ residual and Jacobian
-    def _system(self, z, jac=True):
+    def _flux(self, P, U):
+        """Face fluxes J (units of v delta / 2) of the finite-volume Reynolds equation and their parts."""
         n = self.n
-        P, U, U0 = z[:n], z[n:2 * n], z[2 * n]
-        X, K = self.X, self.K
         f = self._fac(U)
-        sgn = 1.0 if self.case == "A" else -1.0
-        dX = np.diff(X)
+        dX = np.diff(self.X)
         Uf = 0.5 * (U[:-1] + U[1:])
         ff = self._fac(Uf) if self.factors is not None else f | dict(phip=np.ones(n - 1), dphip=np.zeros(n - 1))
         kf = Uf ** 3 * ff["phip"] / self.lam
         dkf = (3 * Uf ** 2 * ff["phip"] + Uf ** 3 * ff["dphip"]) / self.lam
-        C = U + sgn * self.S * f["phis"]
-        dC = 1 + sgn * self.S * f["dphis"]
+        # Couette flux (eq 5) with the table's own phi_s: the case B sign flip (eq 8) is already in the table
+        C = U + self.S * f["phis"]
+        dC = 1 + self.S * f["dphis"]
         dP = np.diff(P)
         J = -kf * dP / dX + C[:-1]  # upwind Couette flux (v > 0)
+        return f, dX, dP, kf, dkf, C, dC, J
+
+    def _system(self, z, jac=True):
+        n = self.n
+        P, U, U0 = z[:n], z[n:2 * n], z[2 * n]
+        X, K = self.X, self.K
+        f, dX, dP, kf, dkf, C, dC, J = self._flux(P, U)
         R = np.zeros(n)
         R[1:-1] = J[1:] - J[:-1]
-        # Fischer-Burmeister on interior nodes, scaled so both arguments are pressure-like
-        cR = np.zeros(n)
-        cR[1:-1] = self.lam / np.maximum(0.5 * (dX[1:] + dX[:-1]), 1e-300) * R[1:-1]
-        cR *= self._scale
+        # Fischer-Burmeister on interior nodes; the Reynolds residual enters as a relative flux error
+        cR = R * self._rw
         # smoothed Fischer-Burmeister: P cR = eps^2 / 2 at the solution instead of 0 (eps = fb_eps, scaled
         # pressure units; a larger value (1e-7) can help Newton where both
         # the fluid pressure and the Reynolds residual vanish, e.g. inside a dry contact)
@@ -235,8 +246,7 @@ class LineContact:
             dRdP[i, b_] += sgn_f * dJ_dPb
             dRdU[i, a_] += sgn_f * dJ_dUa
             dRdU[i, b_] += sgn_f * dJ_dUb
-        scale = np.zeros(n)
-        scale[1:-1] = self.lam / np.maximum(0.5 * (dX[1:] + dX[:-1]), 1e-300) * self._scale
+        scale = self._rw
         dFdP_diag = 1 - P / rho
         dFdcR = 1 - cR / rho
         Jm[:n, :n] = (dFdcR * scale)[:, None] * dRdP
@@ -253,6 +263,14 @@ class LineContact:
         Jm[2 * n, n:2 * n] = self.wq * f["dpc"]
         return F, Jm
 
+    def _film_estimate(self):
+        """Film thickness estimate (m): the larger of the rigid (Martin) and soft-EHL (h_c ~ 3 R (2U)^0.6
+        W^-0.2) smooth films, plus h_rms on rough surfaces."""
+        Ep = 2 * self.E_r
+        Ud, Wd = self.eta * self._speed / 2 / (Ep * self.R), self.w / (Ep * self.R)
+        h = max(3.0 * self.R * (2 * Ud) ** 0.6 * Wd ** -0.2, 4.895 * self.eta * self._speed / 2 * self.R / self.w)
+        return h + self.hrms
+
     def _initial(self):
         """Hertz pressure (scaled) and the gap it produces."""
         a = max(self.a_hertz / self.ell, 0.3)  # at high speed the pressure zone is wider than Hertz
@@ -262,83 +280,96 @@ class LineContact:
         if self.factors is not None:
             P *= 0.5
         U_el = 0.5 * X ** 2 - self.kel * (self.K @ P)
-        # film estimate: the larger of the rigid (Martin) and soft-EHL (h_c ~ 3 R (2U)^0.6 W^-0.2) films
-        Ep = 2 * self.E_r
-        Ud, Wd = self.eta * self._speed / 2 / (Ep * self.R), self.w / (Ep * self.R)
-        h_est = max(3.0 * self.R * (2 * Ud) ** 0.6 * Wd ** -0.2, 4.895 * self.eta * self._speed / 2 * self.R / self.w)
-        U0 = -U_el.min() + h_est / self.delta + (self.hrms / self.delta if self.factors is not None else 0.0)
+        U0 = -U_el.min() + self._film_estimate() / self.delta
         U = U0 + U_el
         return np.concatenate([P, U, [U0]])
 
-    def _newton(self, z, tol=1e-8, max_iter=200):
-        """Smoothing Newton: the Fischer-Burmeister smoothing eps follows the residual down to fb_eps, which
-        restores a good Newton direction where strict complementarity fails (p = 0 and Reynolds residual = 0
-        at once, e.g. inside a dry asperity contact at low speed); convergence is judged at eps = fb_eps."""
+    def _merit(self, F, D):
+        return float(np.linalg.norm(D * F, np.inf))
+
+    def _newton(self, z, tol=1e-8, max_iter=300):
+        """Smoothing Newton with backtracking, in phases that differ in the merit of the line search.
+
+        * The Fischer-Burmeister smoothing eps follows the residual down to fb_eps, which restores a good
+          Newton direction where strict complementarity fails (p = 0 and Reynolds residual = 0 at once, e.g.
+          inside a dry asperity contact at low speed); convergence is judged at eps = fb_eps.
+        * Phase 1 backtracks on the plain residual, whose Reynolds rows are weighted by lambda/dx (tiny at low
+          speed): it settles the elastic, contact and load equations first, a robust homotopy in effect, but
+          its "small residual" may leave the Reynolds flux far off (measured: 100 % flux spread at residual
+          4e-5, O-ring cord at 93 N).  Phase 2 continues from there with the Reynolds rows weighted as relative
+          flux errors (``_D``), the criterion of convergence.  Phase 3 restarts from the initial state without
+          smoothing, which can stall Newton at ~1e-4 (measured: the same cord at 2.5-8 mm/s).
+        * A phase ends on stagnation: less than a halving over the last 20 of at least 40 iterations.  Slow
+          linear stretches of ~0.5 %/iteration occur on the way in (steep p_cont(u), cavitation fronts moving
+          node by node) and end in quadratic convergence; they are not failures."""
         n = self.n
         hist = []
-        self._eps = self.fb_eps
-        r_true = float(np.linalg.norm(self._system(z, jac=False)[0], np.inf))
-        smooth, since = True, 0  # smoothing phase first; without it once it stops paying (see below)
+        weak = np.ones_like(self._D)
         z_start = z.copy()
-        for it in range(1, max_iter + 1):
-            self._eps = max(self.fb_eps, min(1e-2, 0.1 * r_true)) if smooth else self.fb_eps
-            F, Jm = self._system(z)
-            r = float(np.linalg.norm(F, np.inf))
-            if self._eps > self.fb_eps:
-                self._eps, eps_it = self.fb_eps, self._eps
-                r_true = float(np.linalg.norm(self._system(z, jac=False)[0], np.inf))
-                self._eps = eps_it
-            else:
-                r_true = r
-            hist.append(r_true)
-            if not np.isfinite(r):
-                raise NoConvergence("line-contact Newton produced non-finite residuals", residual=r,
-                                    iterations=it, history=hist)
-            if r_true <= tol:
-                self._eps = self.fb_eps
-                self.last_criterion = "residual"
-                return z, it, r_true, hist
-            # stagnation (hand over to continuation): less than a halving over the last 20 iterations.  Slow
-            # linear phases of ~0.5 %/iteration do occur on the way in (steep p_cont(u), cavitation fronts
-            # moving node by node) and end in quadratic convergence; they are not failures.
-            # The smoothing itself can stall Newton at ~1e-4 (measured: O-ring cord of Secs. 3-6, 2.5-8 mm/s, where
-            # the unsmoothed iteration converges in ~40 steps from the same start, but not from the stalled
-            # point): then restart once from the initial state without smoothing.
-            if it - since > 40 and r_true > 0.5 * hist[-21]:
-                if smooth:
-                    smooth, since, z = False, it, z_start.copy()
+        it = 0
+        for D, smooth, start in ((weak, True, False), (self._D, False, False), (self._D, False, True)):
+            if start:
+                z = z_start.copy()
+            self._eps = self.fb_eps
+            r_true = self._merit(self._system(z, jac=False)[0], D)
+            since, phase_hist = it, []
+            while it < max_iter:
+                it += 1
+                self._eps = max(self.fb_eps, min(1e-2, 0.1 * r_true)) if smooth else self.fb_eps
+                F, Jm = self._system(z)
+                r = self._merit(F, D)
+                if self._eps > self.fb_eps:
+                    self._eps, eps_it = self.fb_eps, self._eps
+                    F_true = self._system(z, jac=False)[0]
+                    self._eps = eps_it
+                else:
+                    F_true = F
+                r_true = self._merit(F_true, D)
+                r_final = self._merit(F_true, self._D)
+                hist.append(r_final)
+                phase_hist.append(r_true)
+                if not np.isfinite(r):
+                    raise NoConvergence("line-contact Newton produced non-finite residuals", residual=r,
+                                        iterations=it, history=hist)
+                if r_final <= tol:
                     self._eps = self.fb_eps
-                    r_true = float(np.linalg.norm(self._system(z, jac=False)[0], np.inf))
-                    continue
-                raise NoConvergence("line-contact Newton stagnated", residual=r, iterations=it, history=hist)
-            # equilibrate rows and columns: the blocks differ by many orders of magnitude at low speed
-            dr = 1.0 / np.maximum(np.abs(Jm).max(axis=1), 1e-300)
-            Js = Jm * dr[:, None]
-            dc = 1.0 / np.maximum(np.abs(Js).max(axis=0), 1e-300)
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore", sla.LinAlgWarning)
-                dz = sla.lu_solve(sla.lu_factor(Js * dc[None, :], check_finite=False), -F * dr,
-                                  check_finite=False) * dc
-            # step criterion: near the round-off floor of the residual (it is amplified by the conditioning
-            # at low speed and by the steep p_cont(u)), a full Newton correction below 1e-8 of the solution
-            # means converged; the residual reached is reported with the result
-            if r_true <= 1e-6 and self._eps == self.fb_eps and np.abs(dz).max() <= 1e-8 * (1 + np.abs(z).max()):
-                self.last_criterion = "step"
-                return z, it, r_true, hist
-            # keep U > 0 (fraction to the boundary) and backtrack on the residual norm
-            U, dU = z[n:2 * n], dz[n:2 * n]
-            with np.errstate(divide="ignore", invalid="ignore"):
-                lim = np.where(dU < 0, -0.9 * U / dU, np.inf)
-            t = min(1.0, float(lim.min()))
-            for _ in range(30):
-                zt = z + t * dz
-                Ft, _ = self._system(zt, jac=False)
-                if np.linalg.norm(Ft, np.inf) < (1 - 1e-4 * t) * r:
-                    break
-                t *= 0.5
-            z = zt
-        raise NoConvergence("line-contact Newton did not converge", residual=hist[-1], iterations=max_iter,
-                            history=hist)
+                    self.last_criterion = "residual"
+                    return z, it, r_final, hist
+                if D is weak and r_true <= tol:
+                    break  # settled in the weak merit: on to the flux-weighted phase
+                if it - since > 40 and r_true > 0.5 * phase_hist[-21]:
+                    break  # stagnated: next phase
+                # equilibrate rows and columns: the blocks differ by many orders of magnitude at low speed
+                dr = 1.0 / np.maximum(np.abs(Jm).max(axis=1), 1e-300)
+                Js = Jm * dr[:, None]
+                dc = 1.0 / np.maximum(np.abs(Js).max(axis=0), 1e-300)
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore", sla.LinAlgWarning)
+                    dz = sla.lu_solve(sla.lu_factor(Js * dc[None, :], check_finite=False), -F * dr,
+                                      check_finite=False) * dc
+                # step criterion: near the round-off floor of the residual (it is amplified by the conditioning
+                # at low speed and by the steep p_cont(u)), a full Newton correction below 1e-8 of the solution
+                # means converged; the residual reached is reported with the result
+                if (r_final <= 1e-6 and self._eps == self.fb_eps
+                        and np.abs(dz).max() <= 1e-8 * (1 + np.abs(z).max())):
+                    self.last_criterion = "step"
+                    return z, it, r_final, hist
+                # keep U > 0 (fraction to the boundary) and backtrack on the merit
+                U, dU = z[n:2 * n], dz[n:2 * n]
+                with np.errstate(divide="ignore", invalid="ignore"):
+                    lim = np.where(dU < 0, -0.9 * U / dU, np.inf)
+                t = min(1.0, float(lim.min()))
+                for _ in range(30):
+                    zt = z + t * dz
+                    Ft, _ = self._system(zt, jac=False)
+                    if self._merit(Ft, D) < (1 - 1e-4 * t) * r:
+                        break
+                    t *= 0.5
+                z = zt
+        if it >= max_iter:
+            raise NoConvergence("line-contact Newton did not converge", residual=hist[-1], iterations=it,
+                                history=hist)
+        raise NoConvergence("line-contact Newton stagnated", residual=hist[-1], iterations=it, history=hist)
 
     # ------------------------------------------------------------------ public API
     def solve(self, speed, *, initial=None, tol=1e-8) -> LineContactResult:
@@ -346,7 +377,13 @@ class LineContact:
         v = V.positive("speed", speed)
         self._speed = v
         self._setup(v)
-        self._scale = 1.0
+        # Reynolds rows as relative flux errors (flux in units of v delta / 2): a unit residual means the same
+        # mass error at every speed, so the Newton merit and the tolerance weigh Reynolds and elasticity alike
+        dX = np.diff(self.X)
+        self._rw = np.zeros(self.n)
+        self._rw[1:-1] = self.lam / (0.5 * (dX[1:] + dX[:-1]))
+        self._D = np.ones(2 * self.n + 1)
+        self._D[1:self.n - 1] = self.delta / self._film_estimate() / self._rw[1:-1]
         if initial is not None:
             # previous solution interpolated onto this speed's mesh (the mesh follows the film thickness)
             x = self.X * self.ell
@@ -364,7 +401,7 @@ class LineContact:
         """Solve at every speed (ascending continuation, bisecting in log speed where Newton fails).
 
         Returns a dict of arrays: speed, mu, each friction part, h_min, h_central, fluid_load_fraction,
-        balance, iterations; and ``results`` (the list of :class:`LineContactResult`)."""
+        balance, mass_balance, iterations; and ``results`` (the list of :class:`LineContactResult`)."""
         sp = np.asarray(speeds, dtype=float)
         if sp.ndim != 1 or sp.size == 0 or np.any(~np.isfinite(sp)) or np.any(sp <= 0):
             raise ValueError("speeds must be a non-empty 1-D array of positive finite values (m/s)")
@@ -388,6 +425,7 @@ class LineContact:
                 results[k] = prev = r
         keys = ["mu", "h_min", "h_central", "fluid_load_fraction", "balance", "iterations"]
         out = {key: np.array([getattr(r, key) for r in results]) for key in keys}
+        out["mass_balance"] = np.array([r.info["mass_balance"] for r in results])
         for part in results[0].parts:
             out[part] = np.array([r.parts[part] for r in results])
         out["speed"] = sp
@@ -411,6 +449,14 @@ class LineContact:
         n = self.n
         P, U, U0 = z[:n], z[n:2 * n], z[2 * n]
         f = self._fac(U)
+        # mass conservation: where the film is pressurized, the Reynolds flux balance of each control
+        # volume relative to the throughput (cavitated nodes carry a flux defect by design)
+        J = self._flux(P, U)[-1]
+        Rv = np.diff(J)  # flux defect of the control volumes of nodes 1 .. n-2
+        # pressurized: the pressure side of the complementarity is the larger (the smoothed Fischer-Burmeister
+        # leaves P cR = fb_eps^2 / 2, so P is tiny but positive where cavitated)
+        wet = P[1:-1] > np.abs(Rv) * self._rw[1:-1]
+        mass = float(np.abs(Rv[wet]).max() / np.abs(J).max()) if wet.any() else 0.0
         x = self.X * self.ell
         p = P * self.ps
         pc = f["pc"] * self.ps
@@ -440,4 +486,5 @@ class LineContact:
                                  h_central=float(np.interp(0.0, x, u)), u0=float(U0 * self.delta),
                                  fluid_load_fraction=fluid, x=x, p_fluid=p, p_cont=pc, gap=u, balance=balance,
                                  iterations=it, residual=res,
-                                 info=dict(ell=self.ell, criterion=getattr(self, "last_criterion", "residual")))
+                                 info=dict(ell=self.ell, criterion=getattr(self, "last_criterion", "residual"),
+                                           mass_balance=mass))

@@ -105,3 +105,24 @@ def test_asymptotes_already_hold_at_six_h_rms(gamma):
         assert ((tab.columns[num] - 1) / (a[key] - 1))[0] == pytest.approx(1.0, abs=0.10), num
     assert (tab.phi_s / a["phi_s"])[0] == pytest.approx(1.0, abs=0.10)
     assert (tab.phi_fs / a["phi_fs"])[0] == pytest.approx(1.0, abs=0.25)
+
+
+def test_continuation_below_the_smallest_tabulated_gap():
+    from meanfield import persson_table
+
+    psd = SelfAffinePSD(q0=2e3, qr=2e4, q1=2e6, hurst=0.8, hrms=1e-6)
+    t = persson_table(psd, E_r=6.67e6, separations=np.geomspace(0.3, 6.0, 30) * psd.hrms)
+    lo = t.mean_gap.min()
+    u = lo * np.array([1e-3, 0.1, 0.5, 1 - 1e-7, 1.0])
+    f = t.interpolate(u)
+    # phi_s scales with u_mean: the Couette flux u + h phi_s keeps its sign (exact by construction)
+    np.testing.assert_allclose(f["phi_s"][:4] / u[:4], f["phi_s"][4] / lo, rtol=1e-12)
+    # p_cont grows without bound as u -> 0 (a power law), continuous and C1 in log p at the table edge
+    p = f["p_cont"]
+    assert np.all(np.diff(p) < 0) and p[0] > 10 * p[4]
+    eps = 1e-6
+    lp = np.log(t.interpolate(lo * np.array([1 - eps, 1 + eps]))["p_cont"])
+    slope_in = (math.log(p[4]) - lp[0]) / (lo * eps)
+    slope_out = (lp[1] - math.log(p[4])) / (lo * eps)
+    assert slope_in == pytest.approx(slope_out, rel=1e-4)  # FD error O(eps * curvature)
+    assert p[3] == pytest.approx(p[4], rel=1e-6)

@@ -118,3 +118,52 @@ def test_mixed_lubrication_with_a_numerical_factor_table():
     # at high speed the film lifts off the asperities: no contact load, film >> h_rms
     hi = lc.solve(1.0)
     assert hi.fluid_load_fraction == pytest.approx(1.0, abs=1e-6) and hi.h_min > 5 * tab.hrms
+
+
+def test_reynolds_flux_is_conserved_to_the_tolerance_at_low_speed():
+    # the Reynolds rows are converged as relative flux errors; weighted by lambda/dx (their natural FD
+    # scale, ~1e-6 at 1 mm/s) a residual of 1e-8 had left flux defects of 1e-4 at the inlet (measured)
+    lc = LineContact(radius=R, load=2333.0, E_r=12e6, eta=0.12, nodes=201)
+    for v in (1e-4, 1e-3):
+        r = lc.solve(v)
+        assert r.info["mass_balance"] < 1e-8  # tol 1e-8 on flux defects relative to the film estimate
+
+
+def _oring_table(tripp, *, hrms=0.6e-6, case="B"):
+    from homog import SelfAffinePSD
+    from meanfield import persson_table
+
+    # the cord of Secs. 3-6 on ground steel: D_f = 2.2, rms slope 1.3, E_r = 12 MPa
+    psd = SelfAffinePSD(q0=2e3, qr=2e5, hurst=0.8, hrms=hrms, rms_slope=1.3, tripp=tripp)
+    return persson_table(psd, E_r=12e6, separations=np.geomspace(0.02, 8.0, 80) * hrms, case=case)
+
+
+@pytest.mark.parametrize("tripp", [0.125, 8.0])
+def test_heavy_load_experiment_where_the_papers_solver_stopped(tripp):
+    # 155.5 N on a 40 mm cord = 3888 N/m, HLP 46 oil: the paper's solver stopped here ("numerical
+    # instability"); every speed of the experiment must converge, with both balances closed
+    tab = _oring_table(tripp)
+    lc = LineContact(radius=2.5e-3, load=3887.5, E_r=12e6, eta=0.12, tau1=13.5e6, factors=tab, case="B", nodes=201)
+    c = lc.stribeck(np.array([2.5e-3, 4.5e-3, 8e-3, 14e-3, 25e-3]))
+    assert np.all(c["balance"] < 1e-8)  # eq 31
+    assert np.all(c["mass_balance"] < 1e-8)  # Reynolds, relative flux defect (the convergence tolerance)
+    assert np.all((c["fluid_load_fraction"] > 0) & (c["fluid_load_fraction"] < 1))  # mixed lubrication
+    assert np.all(np.diff(c["mu"]) < 0)  # the falling branch of the Stribeck curve
+    assert np.all(np.diff(c["h_min"]) > 0)
+
+
+def test_case_b_uses_the_tables_own_shear_flow_factor():
+    with pytest.raises(ValueError, match="case"):
+        LineContact(radius=2.5e-3, load=2333.0, E_r=12e6, eta=0.12, factors=_oring_table(1.0, case="B"), case="A")
+    # roughness on the sliding body (B) carries the fluid of its valleys through the contact (phi_s > 0):
+    # more inflow, a thicker film and less contact than with the roughness on the stationary cord (A) in the
+    # mixed regime; far out in the hydrodynamic regime (h >> h_rms) the two cases coincide
+    res = {}
+    for case in ("A", "B"):
+        lc = LineContact(radius=2.5e-3, load=2333.0, E_r=12e6, eta=0.12, tau1=13.5e6,
+                         factors=_oring_table(1.0, case=case), case=case, nodes=201)
+        res[case] = lc.stribeck(np.array([8e-3, 3.0]))
+    a, b = res["A"], res["B"]
+    assert b["h_min"][0] > 1.1 * a["h_min"][0]  # measured +20 % at 8 mm/s (u ~ 0.6 h_rms)
+    assert b["fluid_load_fraction"][0] > a["fluid_load_fraction"][0]
+    assert b["h_min"][1] == pytest.approx(a["h_min"][1], rel=1e-2)  # measured 0.5 %: phi_s ~ 3D h_rms/u at 3 m/s
