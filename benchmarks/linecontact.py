@@ -1,5 +1,9 @@
-"""Line contact: a 100-speed Stribeck curve (1e-5 .. 1 m/s, smooth soft EHL, the paper's Sec. 2.5 case),
-time against error in mu.  Error reference: a 4x refined mesh on every 10th speed, in the same run.
+"""Line contact: a 100-speed Stribeck curve (1e-5 .. 1 m/s), time against error in mu.
+
+Two scenes: the paper's Sec. 2.5 cylinder with smooth surfaces (soft EHL), and the same cylinder on
+Persson factors of the reference spectrum (mixed lubrication; the factors are built once, outside the
+timing).  Error reference: a 4x refined mesh on every 10th speed, in the same run.  Target (issue 6):
+<= 5 s on one core for the whole curve at <= 1e-3 error in mu.
 """
 from __future__ import annotations
 
@@ -14,25 +18,38 @@ from ._record import save
 CASE = dict(radius=2.5e-3, load=100.0, E_r=6.67e6, eta=0.1)
 
 
+def _rough_factors():
+    from homog import SelfAffinePSD
+    from meanfield import persson_table
+
+    psd = SelfAffinePSD(q0=2e3, qr=2e5, q1=7.8e9, hurst=0.8, hrms=1e-6)
+    return persson_table(psd, E_r=CASE["E_r"], separations=np.geomspace(0.02, 8.0, 80) * psd.hrms)
+
+
 def run(nodes=(151, 201, 301)):
     speeds = np.geomspace(1e-5, 1.0, 100)
     sub = speeds[::10]
     rows = []
-    refs = {}
-    print(f"{'nodes':>6} {'100 speeds [s]':>15} {'Newton its':>10} {'max |mu/mu_ref - 1|':>20} {'ref nodes':>9}")
-    for n in nodes:
-        lc = LineContact(**CASE, nodes=n)
-        lc.solve(1e-3)  # warm caches (kernel) outside the timing
-        t = time.perf_counter()
-        tab = lc.stribeck(speeds)
-        dt = time.perf_counter() - t
-        nref = 4 * n - 3
-        if nref not in refs:
-            refs[nref] = LineContact(**CASE, nodes=nref).stribeck(sub)["mu"]
-        err = float(np.max(np.abs(tab["mu"][::10] / refs[nref] - 1)))
-        rows.append(dict(nodes=n, seconds=dt, iterations=int(tab["iterations"].sum()), mu_rel_err=err,
-                         ref_nodes=nref, balance_max=float(tab["balance"].max())))
-        print(f"{n:6d} {dt:15.2f} {int(tab['iterations'].sum()):10d} {err:20.2e} {nref:9d}", flush=True)
+    scenes = dict(smooth=dict(factors=None), rough=dict(factors=_rough_factors(), tau1=1e6))
+    print(f"{'scene':>6} {'nodes':>6} {'100 speeds [s]':>15} {'Newton its':>10} {'max |mu/mu_ref - 1|':>20} "
+          f"{'ref nodes':>9}")
+    for scene, kw in scenes.items():
+        refs = {}
+        for n in nodes:
+            lc = LineContact(**CASE, **kw, nodes=n)
+            lc.solve(1e-3)  # warm caches (kernel, numba) outside the timing
+            t = time.perf_counter()
+            tab = lc.stribeck(speeds)
+            dt = time.perf_counter() - t
+            nref = 4 * n - 3
+            if nref not in refs:
+                refs[nref] = LineContact(**CASE, **kw, nodes=nref).stribeck(sub)["mu"]
+            err = float(np.max(np.abs(tab["mu"][::10] / refs[nref] - 1)))
+            rows.append(dict(scene=scene, nodes=n, seconds=dt, iterations=int(tab["iterations"].sum()),
+                             mu_rel_err=err, ref_nodes=nref, balance_max=float(tab["balance"].max()),
+                             mass_balance_max=float(tab["mass_balance"].max())))
+            print(f"{scene:>6} {n:6d} {dt:15.2f} {int(tab['iterations'].sum()):10d} {err:20.2e} {nref:9d}",
+                  flush=True)
     print(f"-> {save('linecontact', rows)}")
     return rows
 

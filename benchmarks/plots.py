@@ -41,8 +41,10 @@ def _series(name, res):
         out.append(("persson_table, 200 rows (worst column)",
                     [(r["ms"] / 1e3, max(r["errors"].values()), f"{r['panels_per_decade']}/dec") for r in tab]))
     elif name == "linecontact":
-        out.append(("Stribeck μ error vs 4× mesh", [(r["seconds"], max(r["mu_rel_err"], 1e-17), f"{r['nodes']} nodes")
-                                                     for r in res]))
+        for scene in sorted({r.get("scene", "smooth") for r in res}):
+            out.append((f"Stribeck μ error vs 4× mesh ({scene})",
+                        [(r["seconds"], max(r["mu_rel_err"], 1e-17), f"{r['nodes']} nodes")
+                         for r in res if r.get("scene", "smooth") == scene]))
     return [(label, pts) for label, pts in out if pts]
 
 

@@ -116,7 +116,7 @@ class FactorTable:
                         -2)
 
     # ------------------------------------------------------------------ interpolation
-    def interpolate(self, mean_gap) -> dict:
+    def interpolate(self, mean_gap, *, names=None, derivative=False) -> dict:
         """Factors at separations ``mean_gap`` (m) for the macroscale solver.
 
         Inside the table: monotone cubic (PCHIP) in u_mean, log(p_cont) for the pressure.
@@ -124,41 +124,78 @@ class FactorTable:
         (the table-minus-asymptote difference decays as (u_last/u)^4).  Below it:
         the last value is held, phi_s scales with u_mean (the Couette flux keeps its sign) and p_cont
         follows a power law u^-m with the end slope (it diverges as u -> 0).  Never NaN.
+
+        names : the columns wanted (default: all of SCALARS);  derivative : also return ``d_<name>``, the
+        derivative with respect to u_mean (1/m; Pa/m for p_cont), of the same piecewise function.
         """
         u = np.atleast_1d(np.asarray(mean_gap, dtype=float))
         if np.any(~np.isfinite(u)) or np.any(u <= 0):
             raise ValueError("mean_gap must be finite and > 0")
+        names = SCALARS if names is None else tuple(names)
+        unknown = [k for k in names if k not in SCALARS]
+        if unknown:
+            raise ValueError(f"names = {unknown!r}; allowed: {SCALARS!r}")
         lo, hi, cols = self._interpolants()
         uc = np.clip(u, lo, hi)
-        asym = flow_factor_asymptotes(u / self.hrms, D=self.D, case=self.case)
+        inside = (u >= lo) & (u <= hi)
+        if any(cols[k][0] == "asym" for k in names):
+            asym = flow_factor_asymptotes(u / self.hrms, D=self.D, case=self.case)
+            if derivative:  # the asymptotes are smooth closed forms: a central difference is exact enough
+                e = 1e-6
+                ap = flow_factor_asymptotes(u * (1 + e) / self.hrms, D=self.D, case=self.case)
+                am = flow_factor_asymptotes(u * (1 - e) / self.hrms, D=self.D, case=self.case)
+                dasym = {k: (ap[k] - am[k]) / (2 * e * u) for k in ap}
         out = {}
-        for name in SCALARS:
+        for name in names:
             kind, f, c = cols[name]
+            d = None
             if kind == "nan":
-                out[name] = np.full_like(u, np.nan)
+                val = np.full_like(u, np.nan)
+                d = val
             elif kind == "log":
                 # above the table: log-linear (exponential, eq 3) with the end slope; below it: a power law
                 # p ~ u^-m with the end slope, which diverges as u -> 0 as contact pressure must (a held or
                 # exponential continuation stays bounded, and a load above it would have nowhere to go); C1
                 ly_lo, m_lo, ly_hi, d_hi = c
-                val = f(uc) if f is not None else np.full_like(u, ly_lo)
+                lv = f(uc) if f is not None else np.full_like(u, ly_lo)
                 below = ly_lo - m_lo * np.log(np.minimum(u, lo) / lo)
-                out[name] = np.exp(np.where(u < lo, below, np.where(u > hi, ly_hi + d_hi * (u - hi), val)))
+                val = np.exp(np.where(u < lo, below, np.where(u > hi, ly_hi + d_hi * (u - hi), lv)))
+                if derivative:
+                    dl = self._deriv(name, f)(uc) if f is not None else np.zeros_like(u)
+                    d = val * np.where(u < lo, -m_lo / u, np.where(u > hi, d_hi, dl))
             else:
                 val = f(uc) if f is not None else np.full_like(u, c[0])
+                if derivative:
+                    d = np.where(inside, self._deriv(name, f)(uc), 0.0) if f is not None else np.zeros_like(u)
                 if name == "phi_s":
                     # below the table phi_s scales with u_mean, so the Couette flux u + h phi_s keeps its sign
                     # and goes to 0 with u (held, it would turn negative: flow against the sliding)
                     val = np.where(u < lo, c[0] * u / lo, val)
+                    if derivative:
+                        d = np.where(u < lo, c[0] / lo, d)
                 if kind == "asym":  # f = a + (y_hi - a_hi) (hi/u)^k, value and slope matched at hi
                     gap0, k = c[1], c[2]
                     val = np.where(u > hi, asym[c[3]] + gap0 * (hi / u) ** k, val)
+                    if derivative:
+                        d = np.where(u > hi, dasym[c[3]] - k * gap0 * (hi / u) ** k / u, d)
                 elif kind == "pow4":
                     val = np.where(u > hi, c[0] * (hi / u) ** 4, val)
+                    if derivative:
+                        d = np.where(u > hi, -4 * c[0] * (hi / u) ** 4 / u, d)
                 elif kind == "exp":  # exponential continuation with the spline's logarithmic slope (C1)
                     val = np.where(u > hi, c[0] * np.exp(c[1] * (u - hi)), val)
-                out[name] = val
+                    if derivative:
+                        d = np.where(u > hi, c[1] * val, d)
+            out[name] = val
+            if derivative:
+                out["d_" + name] = d
         return out
+
+    def _deriv(self, name, f):
+        cache = self.__dict__.setdefault("_dcache", {})  # derived, private: the table is immutable
+        if name not in cache:
+            cache[name] = f.derivative()
+        return cache[name]
 
     def _interpolants(self):
         """Splines and edge continuations of every column, built once (the table is immutable)."""

@@ -33,16 +33,18 @@ def test_log_kernel_is_exact_for_hat_functions():
 def test_rigid_isoviscous_limit_is_martin():
     martin = 4.895 * ETA * (0.1 / 2) * R / W  # THEORY.md: w h0 = 4.895 eta u_m R (Reynolds outlet)
     err = []
-    for n in (301, 601):
+    for n in (201, 401, 801):
         lc = LineContact(radius=R, load=W, E_r=1e13, eta=ETA, nodes=n, inlet=24.0, outlet=2.0)
         r = lc.solve(0.1)
         err.append(r.h_min / martin - 1)
         assert r.balance < 1e-8  # eq 31, closed by construction of the discrete product rule
-    # measured +7.6 % / +3.85 %: first order in the node spacing (upwind Couette flux); the Richardson
-    # extrapolation 2 e(601) - e(301) = +0.1 % reproduces Martin's flooded-inlet constant.  (A 6 l inlet
-    # starves the film by ~3 %.)
-    assert 1.7 < err[0] / err[1] < 2.3
-    assert abs(2 * err[1] - err[0]) < 0.01
+    # measured -1.80 % / -0.60 % / -0.29 %: observed order 1.97 (second-order upwind Couette flux); the
+    # Richardson limit -0.19 % is Martin's flooded-inlet constant less the starvation of a 24 l inlet
+    # (a 6 l inlet starves the film by ~3 %)
+    order = math.log2((err[0] - err[1]) / (err[1] - err[2]))
+    assert 1.7 < order < 2.3
+    limit = err[2] + (err[2] - err[1]) / (2 ** order - 1)
+    assert abs(limit) < 5e-3
 
 
 def test_low_speed_soft_contact_is_hertz():

@@ -110,3 +110,28 @@ def test_persson_table_invariants(hurst, tripp, decades, log_E, shear):
     a = flow_factor_asymptotes(t.u_over_h[-1:], D=t.D)
     assert t.phi_p_xx[-1] == pytest.approx(a["phi_p"][0], rel=0.03)
     assert t.phi_f[-1] == pytest.approx(a["phi_f"][0], rel=0.03)
+
+
+# ---------------------------------------------------------------------- line contact at the parameter edges
+@pytest.mark.stress
+@pytest.mark.parametrize("E_r", [1e6, 6.67e6, 2.3e11])  # soft rubber ... steel on steel
+@pytest.mark.parametrize("eta", [1e-3, 0.1, 10.0])  # water ... heavy oil (Pa s)
+def test_smooth_line_contact_from_1e_7_to_10_m_per_s(E_r, eta):
+    from homog.errors import NoConvergence
+    from meanfield import LineContact
+
+    lc = LineContact(radius=2.5e-3, load=100.0, E_r=E_r, eta=eta, nodes=151)
+    speeds = np.geomspace(1e-7, 10.0, 9)
+    try:
+        c = lc.stribeck(speeds)
+    except NoConvergence as e:
+        # measured: only the softest, least viscous pair (1 MPa, 1 mPa s; M ~ 1e5 at 1e-7 m/s) gives up, with
+        # its residual; every other pair must converge
+        assert (E_r, eta) == (1e6, 1e-3) and np.isfinite(e.residual)
+        return
+    assert np.all(np.isfinite(c["mu"])) and np.all(c["mu"] > 0)
+    assert np.all(c["balance"] < 1e-8)  # eq 31
+    # Reynolds flux defects: measured <= 8.6e-5, where the film is < 1e-10 m and Newton stops at the round-off
+    # floor of the residual (step criterion); <= 4e-7 elsewhere
+    assert np.all(c["mass_balance"] < 1e-3)
+    assert np.all(np.diff(c["h_min"]) > 0)  # the film grows with speed
