@@ -172,9 +172,12 @@ class LineContact:
         lo, hi = -self.inlet, self.outlet
         t = np.linspace(lo, hi, 20001)
         core = max(a, 0.7)  # Hertz zone, or the hydrodynamic pressure zone when that is wider
-        rho = 0.3 + (np.abs(t) < core) * 1.0 / core
+        # weights of background, core and edge layers chosen by the measured error of 10-speed Stribeck curves
+        # against 801 nodes at 201 (smooth / rough paper cylinder): 0.3/1.0/0.6 gave 4.7e-3 / 2.1e-3 in mu,
+        # 0.3/0.3/0.9 gives 1.1e-3 / 1.8e-3
+        rho = 0.3 + (np.abs(t) < core) * 0.3 / core
         for c in (-a, a):
-            rho = rho + 0.6 / layer * np.exp(-0.5 * ((t - c) / layer) ** 2) * min(1.0, a / 0.3)
+            rho = rho + 0.9 / layer * np.exp(-0.5 * ((t - c) / layer) ** 2) * min(1.0, a / 0.3)
         cum = np.concatenate([[0.0], np.cumsum(0.5 * (rho[1:] + rho[:-1]) * np.diff(t))])
         return np.interp(np.linspace(0, cum[-1], self.n), cum, t)
 
@@ -305,6 +308,73 @@ class LineContact:
         U = U0 + U_el
         return np.concatenate([P, U, [U0]])
 
+    @staticmethod
+    def _dense_step(F, Jm):
+        # equilibrate rows and columns: the blocks differ by many orders of magnitude at low speed
+        dr = 1.0 / np.maximum(np.abs(Jm).max(axis=1), 1e-300)
+        Js = Jm * dr[:, None]
+        dc = 1.0 / np.maximum(np.abs(Js).max(axis=0), 1e-300)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", sla.LinAlgWarning)
+            return sla.lu_solve(sla.lu_factor(Js * dc[None, :], check_finite=False), -F * dr,
+                                check_finite=False) * dc
+
+    def _step(self, F, Jm):
+        """Newton correction J dz = -F by eliminating the pressures through the banded Reynolds block.
+
+        With A = dF_reyn/dP (tridiagonal), B = dF_reyn/dU (bands -2..+1) and W = (kel K) A^-1 (banded solves),
+        the gap and load rows leave an (n+1)^2 dense system in (dU, dU0): 8x fewer flops than the full
+        (2n+1)^2 LU.  Where A is near-singular (degenerate complementarity) the reduced step may be
+        inaccurate: its linear residual is checked and the full equilibrated LU used instead."""
+        n = self.n
+        A = Jm[:n, :n]
+        ab = np.zeros((3, n))
+        ab[0, 1:] = np.diagonal(A, 1)
+        ab[1] = np.diagonal(A)
+        ab[2, :-1] = np.diagonal(A, -1)
+        abT = np.zeros((3, n))  # A^T in banded storage
+        abT[0, 1:] = ab[2, :-1]
+        abT[1] = ab[1]
+        abT[2, :-1] = ab[0, 1:]
+        Kb, G = Jm[n:2 * n, :n], Jm[n:2 * n, n:2 * n]
+        wq, wU = Jm[2 * n, :n], Jm[2 * n, n:2 * n]
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", sla.LinAlgWarning)
+                # rows of W = Kb A^-1 and of w A^-1 from A^T X = [Kb^T, wq]
+                rhs = np.empty((n, n + 1), order="F")
+                rhs[:, :n] = Kb.T
+                rhs[:, n] = wq
+                X = sla.solve_banded((1, 1), abT, rhs, overwrite_b=True, check_finite=False)
+        except (np.linalg.LinAlgError, ValueError):
+            return self._dense_step(F, Jm)
+        Wt, v = X[:, :n], X[:, n]  # Wt = W^T
+        # (W B)^T = B^T W^T and v B with B banded (B[k, j] != 0 for k - j in -1 .. 2): row operations on W^T
+        B = Jm[:n, n:2 * n]
+        WBt = np.zeros((n, n))
+        vB = np.zeros(n)
+        for d in (-1, 0, 1, 2):
+            j = np.arange(max(0, -d), min(n, n - d))
+            b = B[j + d, j]
+            WBt[j] += b[:, None] * Wt[j + d]
+            vB[j] += v[j + d] * b
+        S = np.zeros((n + 1, n + 1))
+        S[:n, :n] = G - WBt.T
+        S[:n, n] = Jm[n:2 * n, 2 * n]
+        S[n, :n] = wU - vB
+        F1, F2, F3 = F[:n], F[n:2 * n], F[2 * n]
+        rhs = np.concatenate([-F2 + F1 @ Wt, [-F3 + v @ F1]])
+        y = self._dense_step(-rhs, S)  # solves S y = rhs, equilibrated
+        dU, dU0 = y[:n], y[n]
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", sla.LinAlgWarning)
+            dP = sla.solve_banded((1, 1), ab, -F1 - B @ dU, check_finite=False)
+        dz = np.concatenate([dP, dU, [dU0]])
+        lin = np.abs(Jm @ dz + F).max()
+        if not np.isfinite(lin) or lin > 1e-8 * max(np.abs(F).max(), 1e-300):
+            return self._dense_step(F, Jm)
+        return dz
+
     def _merit(self, F, D):
         return float(np.linalg.norm(D * F, np.inf))
 
@@ -366,14 +436,7 @@ class LineContact:
                     break  # settled in the weak merit: on to the flux-weighted phase
                 if it - since > 40 and r_true > 0.5 * phase_hist[-21]:
                     break  # stagnated: next phase
-                # equilibrate rows and columns: the blocks differ by many orders of magnitude at low speed
-                dr = 1.0 / np.maximum(np.abs(Jm).max(axis=1), 1e-300)
-                Js = Jm * dr[:, None]
-                dc = 1.0 / np.maximum(np.abs(Js).max(axis=0), 1e-300)
-                with warnings.catch_warnings():
-                    warnings.simplefilter("ignore", sla.LinAlgWarning)
-                    dz = sla.lu_solve(sla.lu_factor(Js * dc[None, :], check_finite=False), -F * dr,
-                                      check_finite=False) * dc
+                dz = self._step(F, Jm)
                 # step criterion: near the round-off floor of the residual (it is amplified by the conditioning
                 # at low speed and by the steep p_cont(u)), a full Newton correction below 1e-8 of the solution
                 # means converged; the residual reached is reported with the result
@@ -404,8 +467,14 @@ class LineContact:
 
         initial : a previous result to continue from, or a pair (latest, earlier) of results at two other
         speeds: then the secant in log speed through both predicts the start (kept only where it lowers the
-        residual)."""
+        residual).  Without it, a failed start from the generic initial state falls back to continuation
+        from a nearby speed (see ``_anchor``); NoConvergence is raised only when that fails too."""
         v = V.positive("speed", speed)
+        if initial is None:
+            return self._anchor(v, tol=tol)
+        return self._solve_once(v, initial=initial, tol=tol)
+
+    def _solve_once(self, v, *, initial=None, tol=1e-8) -> LineContactResult:
         self._speed = v
         self._setup(v)
         # Fischer-Burmeister rows: the Reynolds residual times lambda / dx (its natural finite-difference
@@ -479,34 +548,38 @@ class LineContact:
         out["results"] = results
         return out
 
-    def _anchor(self, v):
+    def _anchor(self, v, tol=1e-8):
         """A solution at speed v from the generic initial state; where that fails, from a cold solution at a
         nearby speed, continued.  Which side converges cold depends on the factors (measured: slower for
         h_rms-scale films on isotropic tables, 14x faster -- the hydrodynamic film -- for gamma = 0.1), so
         both sides are tried, nearest first."""
         try:
-            return self.solve(v)
+            return self._solve_once(v, tol=tol)
         except NoConvergence as first:
             for f in (1 / 3, 3.0, 1 / 10, 10.0, 30.0, 100.0):
                 try:
-                    near = self.solve(v * f)
+                    near = self._solve_once(v * f, tol=tol)
                 except NoConvergence:
                     continue
-                return self._continue(near, v)
+                try:
+                    return self._continue(near, v, tol=tol)
+                except NoConvergence:
+                    continue
             raise first
 
-    def _continue(self, prev, target, depth=0):
-        if prev is None or depth > 12:
-            return self.solve(target)  # raises NoConvergence with its residuals if hopeless
+    def _continue(self, prev, target, depth=0, tol=1e-8):
+        """From the solution ``prev`` to speed ``target``, bisecting in log speed where a step fails."""
+        if depth > 8:  # steps of 1/256 of the interval failing: give up with the residuals of a direct attempt
+            return self._solve_once(target, initial=prev, tol=tol)
         mid = math.sqrt(prev.speed * target)
         try:
-            r_mid = self.solve(mid, initial=prev)
+            r_mid = self._solve_once(mid, initial=prev, tol=tol)
         except NoConvergence:
-            r_mid = self._continue(prev, mid, depth + 1)
+            r_mid = self._continue(prev, mid, depth + 1, tol)
         try:
-            return self.solve(target, initial=r_mid)
+            return self._solve_once(target, initial=r_mid, tol=tol)
         except NoConvergence:
-            return self._continue(r_mid, target, depth + 1)
+            return self._continue(r_mid, target, depth + 1, tol)
 
     def _result(self, v, z, it, res):
         n = self.n
@@ -522,6 +595,7 @@ class LineContact:
         mass = float(np.abs(Rv[wet]).max() / np.abs(J).max()) if wet.any() else 0.0
         x = self.X * self.ell
         p = P * self.ps
+        p[0] = p[-1] = 0.0  # Dirichlet ends (the Newton update leaves round-off of 1e-19 there)
         pc = f["pc"] * self.ps
         u = U * self.delta
         eta = self.eta
