@@ -106,6 +106,11 @@ class LineContact:
     fb_eps : final smoothing of the cavitation complementarity.
     """
 
+    # node density weights: background, Hertz core, edge layers (see _mesh); the core weight is raised where the
+    # smooth film is below h_rms / 10 on rough surfaces (asperity contact and sealed fluid fill the Hertz zone)
+    _MESH_WEIGHTS = (0.3, 0.3, 0.9)
+    _MESH_CORE_BOUNDARY = 2.0
+
     def __init__(self, *, radius, load, E_r, eta, tau1=0.0, factors=None, case="A", nodes=301,
                  inlet=4.0, outlet=1.6, phi_p_min=1e-6, fb_eps=1e-12):
         self.R = V.positive("radius", radius)
@@ -146,11 +151,12 @@ class LineContact:
         k_layer = round(math.log(layer) * 4)
         ell = self.a_hertz * math.exp(0.1 * k_ell)
         layer = math.exp(k_layer / 4)
-        key = (k_ell, k_layer)
+        boundary = self.factors is not None and min(h_ehl, h_martin) < 0.1 * self.hrms
+        key = (k_ell, k_layer, boundary)
         if getattr(self, "_key", None) != key:
             self._key = key
             self.ell = ell
-            self.X = self._mesh(self.a_hertz / ell, layer * self.a_hertz / ell)
+            self.X = self._mesh(self.a_hertz / ell, layer * self.a_hertz / ell, boundary)
             X = self.X
             self.K = _log_kernel(X)
             dx = np.diff(X)
@@ -166,7 +172,7 @@ class LineContact:
         self.lam = 6 * self.eta * speed * self.ell / (self.delta ** 2 * self.ps)
         self.S = self.hrms / self.delta
 
-    def _mesh(self, a, layer):
+    def _mesh(self, a, layer, boundary=False):
         """Nodes on [-inlet, outlet] (units of l) by equidistribution of a density that is uniform inside
         the Hertz zone |X| < a and peaks (Gaussian, width ``layer``) at the inlet and outlet edges X = -a, +a."""
         lo, hi = -self.inlet, self.outlet
@@ -174,10 +180,15 @@ class LineContact:
         core = max(a, 0.7)  # Hertz zone, or the hydrodynamic pressure zone when that is wider
         # weights of background, core and edge layers chosen by the measured error of 10-speed Stribeck curves
         # against 801 nodes at 201 (smooth / rough paper cylinder): 0.3/1.0/0.6 gave 4.7e-3 / 2.1e-3 in mu,
-        # 0.3/0.3/0.9 gives 1.1e-3 / 1.8e-3
-        rho = 0.3 + (np.abs(t) < core) * 0.3 / core
+        # 0.3/0.3/0.9 gives 1.1e-3 / 1.8e-3.  In the boundary regime of a heavy rough contact (O-ring cord,
+        # 155.5 N, 1e-5 m/s: mu = 0.527 on 601 nodes) the core needs more: 201 nodes give 0.88 with core weight
+        # 0.3, 0.68 with 1.0 and 0.58 with 2.0
+        w_base, w_core, w_edge = self._MESH_WEIGHTS
+        if boundary:
+            w_core = self._MESH_CORE_BOUNDARY
+        rho = w_base + (np.abs(t) < core) * w_core / core
         for c in (-a, a):
-            rho = rho + 0.9 / layer * np.exp(-0.5 * ((t - c) / layer) ** 2) * min(1.0, a / 0.3)
+            rho = rho + w_edge / layer * np.exp(-0.5 * ((t - c) / layer) ** 2) * min(1.0, a / 0.3)
         cum = np.concatenate([[0.0], np.cumsum(0.5 * (rho[1:] + rho[:-1]) * np.diff(t))])
         return np.interp(np.linspace(0, cum[-1], self.n), cum, t)
 
