@@ -7,7 +7,9 @@
 4. Persson's analytic factors for the PSD families of the paper's Fig. 4 (Figs. 5-8);
 5. the shipped scenes ``studies/scenes/flow_factors.toml`` (numerical vs analytic factors, Figs. 5, 6, 8)
    and ``stribeck_analytic.toml`` (Stribeck curves on analytic factors, Figs. 1, 9) through the batch runner
-   (local process pool, 2 workers).
+   (local process pool, 2 workers);
+6. the experiment of Secs. 3-6 on the theory side, the paper's Figs. 18-23 (O-ring cord, three loads up to
+   155.5 N, cut-offs, anisotropy; analytic factors, case B).
 Finished tasks are reused when the job is run again.
 """
 from __future__ import annotations
@@ -17,7 +19,7 @@ import time
 
 import numpy as np
 
-from . import anisotropy_factors, persson_factors, reference_surfaces
+from . import anisotropy_factors, experiment_figs, persson_factors, reference_surfaces
 
 
 def main(argv=None):
@@ -74,6 +76,10 @@ def main(argv=None):
             store = run(scene, args.out, executor=ex, log=lambda *a: None)
         figs = plot(store, args.out)
         print(f"scene {name}: {store}, {', '.join(p.name for p in figs)} ({time.perf_counter() - t4:.1f} s)")
+    t5 = time.perf_counter()
+    experiment_figs.run(args.out, log=lambda *a: None)
+    print(f"experiment (Secs. 3-6), Figs. 18-23 -> {args.out}/experiment_figs.h5, fig18..fig23 "
+          f"({time.perf_counter() - t5:.1f} s)")
     print(f"done in {time.perf_counter() - t0:.1f} s")
 
 

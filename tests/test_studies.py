@@ -57,3 +57,21 @@ def test_stribeck_stage_reuses_its_tasks(tmp_path):
     assert len(logs) == 3 and all("reusing" in m for m in logs)
     anisotropy_factors.plot_stribeck(curves, tmp_path / "s.png")
     assert (tmp_path / "s.png").stat().st_size > 10_000
+
+
+def test_experiment_figures_18_to_23(tmp_path):
+    from studies import experiment_figs
+
+    store = experiment_figs.run(tmp_path, speeds=(2.5e-3, 25e-3, 3), nodes=121, log=lambda m: None)
+    tables, curves = experiment_figs.load(store)
+    assert len(tables) == 7 and len(curves) == 7
+    for c in curves.values():
+        assert np.all(c["balance"] < 1e-8) and np.all(np.diff(c["mu"]) < 0)  # falling branch at these speeds
+    # the paper's conclusion of Fig. 23: in the measured range cylinder 3 (rougher, isotropic) has more
+    # friction than cylinder 2 (ground across the sliding); measured 2-5x
+    assert np.all(curves["fig19_cyl3_31.1N"]["mu"] > 1.5 * curves["fig23_cyl2"]["mu"])
+    # Fig. 20: tau1 rescaled by A/A0 at the mean Hertz pressure -> the slowest point nearly coincides (the
+    # pressure is not uniform over the contact: measured spread 2 % at 2.5 mm/s)
+    mu0 = [curves[f"fig20_q1_{q:.1e}"]["mu"][0] for q in experiment_figs.Q1_FIG18]
+    assert max(mu0) / min(mu0) < 1.1
+    assert len(list(tmp_path.glob("fig*.png"))) == 6
