@@ -138,13 +138,16 @@ class FactorTable:
         lo, hi, cols = self._interpolants()
         uc = np.clip(u, lo, hi)
         inside = (u >= lo) & (u <= hi)
-        if any(cols[k][0] == "asym" for k in names):
-            asym = flow_factor_asymptotes(u / self.hrms, D=self.D, case=self.case)
+        above = u > hi
+        if above.any() and any(cols[k][0] == "asym" for k in names):
+            # the asymptotes only where they are used (beyond the table)
+            ua = np.where(above, u, hi)
+            asym = flow_factor_asymptotes(ua / self.hrms, D=self.D, case=self.case)
             if derivative:  # the asymptotes are smooth closed forms: a central difference is exact enough
                 e = 1e-6
-                ap = flow_factor_asymptotes(u * (1 + e) / self.hrms, D=self.D, case=self.case)
-                am = flow_factor_asymptotes(u * (1 - e) / self.hrms, D=self.D, case=self.case)
-                dasym = {k: (ap[k] - am[k]) / (2 * e * u) for k in ap}
+                ap = flow_factor_asymptotes(ua * (1 + e) / self.hrms, D=self.D, case=self.case)
+                am = flow_factor_asymptotes(ua * (1 - e) / self.hrms, D=self.D, case=self.case)
+                dasym = {k: (ap[k] - am[k]) / (2 * e * ua) for k in ap}
         out = {}
         for name in names:
             kind, f, c = cols[name]
@@ -173,7 +176,7 @@ class FactorTable:
                     val = np.where(u < lo, c[0] * u / lo, val)
                     if derivative:
                         d = np.where(u < lo, c[0] / lo, d)
-                if kind == "asym":  # f = a + (y_hi - a_hi) (hi/u)^k, value and slope matched at hi
+                if kind == "asym" and above.any():  # f = a + (y_hi - a_hi) (hi/u)^k, value and slope matched at hi
                     gap0, k = c[1], c[2]
                     val = np.where(u > hi, asym[c[3]] + gap0 * (hi / u) ** k, val)
                     if derivative:

@@ -65,6 +65,46 @@ def _log_kernel(X):
     return K
 
 
+class _Jacobian:
+    """The line-contact Jacobian by blocks: banded Reynolds rows (``P_bands``, ``U_bands``: offset d -> array over
+    the column j of entries (j + d, j)), the gap rows [kel K, I + kel K diag(dpc), -1] and the load row
+    [wq, wq dpc, 0]."""
+
+    def __init__(self, P_bands, U_bands, kK, dpc, wq):
+        self.P_bands, self.U_bands, self.kK, self.dpc, self.wq = P_bands, U_bands, kK, dpc, wq
+        self.n = dpc.size
+
+    @staticmethod
+    def band_matvec(bands, x):
+        n = x.size
+        y = np.zeros(n)
+        for d, col in bands.items():
+            lo, hi = max(0, -d), min(n, n - d)
+            y[lo + d:hi + d] += col[lo:hi] * x[lo:hi]
+        return y
+
+    def matvec(self, dz):
+        n = self.n
+        dP, dU, dU0 = dz[:n], dz[n:2 * n], dz[2 * n]
+        dp0 = dP + self.dpc * dU
+        return np.concatenate([self.band_matvec(self.P_bands, dP) + self.band_matvec(self.U_bands, dU),
+                               dU + self.kK @ dp0 - dU0, [self.wq @ dp0]])
+
+    def dense(self):
+        n = self.n
+        J = np.zeros((2 * n + 1, 2 * n + 1))
+        for off, bands in ((0, self.P_bands), (n, self.U_bands)):
+            for d, col in bands.items():
+                j = np.arange(max(0, -d), min(n, n - d))
+                J[j + d, off + j] = col[j]
+        J[n:2 * n, :n] = self.kK
+        J[n:2 * n, n:2 * n] = self.kK * self.dpc[None, :] + np.eye(n)
+        J[n:2 * n, 2 * n] = -1.0
+        J[2 * n, :n] = self.wq
+        J[2 * n, n:2 * n] = self.wq * self.dpc
+        return J
+
+
 @dataclass(frozen=True, eq=False)
 class LineContactResult:
     """One steady solution (SI units).  Friction parts are coefficients (force / normal force) on the
@@ -171,6 +211,10 @@ class LineContact:
         self.kel = 2 * self.ps * self.ell / (math.pi * self.E_r * self.delta)
         self.lam = 6 * self.eta * speed * self.ell / (self.delta ** 2 * self.ps)
         self.S = self.hrms / self.delta
+        if getattr(self, "_kK_key", None) != (key, self.kel):
+            self._kK_key = (key, self.kel)
+            self._kK = self.kel * self.K  # the elastic block of the Jacobian (constant on a mesh)
+            self._kKT = np.asfortranarray(self._kK.T)
 
     def _mesh(self, a, layer, boundary=False):
         """Nodes on [-inlet, outlet] (units of l) by equidistribution of a density that is uniform inside
@@ -263,40 +307,34 @@ class LineContact:
         F[2 * n] = self.wq @ p0 - 1.0
         if not jac:
             return F, None
-        Jm = np.zeros((2 * n + 1, 2 * n + 1))
-        # dR/dP, dR/dU (tridiagonal blocks)
-        dRdP = np.zeros((n, n))
-        dRdU = np.zeros((n, n))
+        # Reynolds rows: dR/dP tridiagonal, dR/dU with bands -2 .. +1 (second-order upwind), stored by offset
+        # d as arrays over the column j: band[d][j] = dR_{j+d} / d(.)_j
         i = np.arange(1, n - 1)
-        # face i+1/2 has index i, face i-1/2 has index i-1
-        for face, sgn_f in ((i, 1.0), (i - 1, -1.0)):
-            a_, b_ = face, face + 1  # nodes of the face
-            dJ_dPa = kf[face] / dX[face]
-            dJ_dPb = -kf[face] / dX[face]
-            dJ_dUa = -0.5 * dkf[face] * dP[face] / dX[face] + dC[a_] * (1 + self._beta[face])
-            dJ_dUb = -0.5 * dkf[face] * dP[face] / dX[face]
-            dRdP[i, a_] += sgn_f * dJ_dPa
-            dRdP[i, b_] += sgn_f * dJ_dPb
-            dRdU[i, a_] += sgn_f * dJ_dUa
-            up = np.maximum(face - 1, 0)  # the second upstream node (beta = 0 on the inlet face)
-            dRdU[i, up] += -sgn_f * self._beta[face] * dC[up]
-            dRdU[i, b_] += sgn_f * dJ_dUb
-        scale = self._rw
-        dFdP_diag = 1 - P / rho
-        dFdcR = 1 - cR / rho
-        Jm[:n, :n] = (dFdcR * scale)[:, None] * dRdP
-        Jm[np.arange(n), np.arange(n)] += dFdP_diag
-        Jm[:n, n:2 * n] = (dFdcR * scale)[:, None] * dRdU
-        Jm[0, :] = 0.0
-        Jm[0, 0] = 1.0
-        Jm[n - 1, :] = 0.0
-        Jm[n - 1, n - 1] = 1.0
-        Jm[n:2 * n, :n] = self.kel * K
-        Jm[n:2 * n, n:2 * n] = np.eye(n) + self.kel * K * f["dpc"][None, :]
-        Jm[n:2 * n, 2 * n] = -1.0
-        Jm[2 * n, :n] = self.wq
-        Jm[2 * n, n:2 * n] = self.wq * f["dpc"]
-        return F, Jm
+        g = kf / dX  # face conductances
+        dJa = -0.5 * dkf * dP / dX + dC[:-1] * (1 + self._beta)  # dJ_face / dU at its upstream node
+        dJb = -0.5 * dkf * dP / dX  # ... at its downstream node
+        Pb = {d: np.zeros(n) for d in (-1, 0, 1)}
+        Ub = {d: np.zeros(n) for d in (-1, 0, 1, 2)}
+        Pb[0][i] = g[i] + g[i - 1]
+        Pb[-1][i + 1] = -g[i]  # R_i / P_{i+1}
+        Pb[1][i - 1] = -g[i - 1]  # R_i / P_{i-1}
+        Ub[-1][i + 1] = dJb[i]  # R_i / U_{i+1}
+        Ub[0][i] = dJa[i] - dJb[i - 1]
+        Ub[1][i - 1] = -self._beta[i] * dC[i - 1] - dJa[i - 1]  # R_i / U_{i-1}
+        Ub[2][i[1:] - 2] = self._beta[i[1:] - 1] * dC[i[1:] - 2]  # R_i / U_{i-2}
+        w = (1 - cR / rho) * self._rw  # dFB/dcR times the row weight (0 on the Dirichlet rows)
+        w[0] = w[-1] = 0.0
+        for band in (Pb, Ub):
+            for d, col in band.items():
+                j = np.arange(n)
+                rows = j + d
+                ok = (rows >= 0) & (rows < n)
+                col[ok] *= w[rows[ok]]
+                col[~ok] = 0.0
+        diag = 1 - P / rho
+        diag[0] = diag[-1] = 1.0
+        Pb[0] += diag
+        return F, _Jacobian(Pb, Ub, self._kK, f["dpc"], self.wq)
 
     def _film_estimate(self):
         """Film thickness estimate (m): the larger of the rigid (Martin) and soft-EHL (h_c ~ 3 R (2U)^0.6
@@ -330,7 +368,7 @@ class LineContact:
             return sla.lu_solve(sla.lu_factor(Js * dc[None, :], check_finite=False), -F * dr,
                                 check_finite=False) * dc
 
-    def _step(self, F, Jm):
+    def _step(self, F, jac):
         """Newton correction J dz = -F by eliminating the pressures through the banded Reynolds block.
 
         With A = dF_reyn/dP (tridiagonal), B = dF_reyn/dU (bands -2..+1) and W = (kel K) A^-1 (banded solves),
@@ -338,52 +376,52 @@ class LineContact:
         (2n+1)^2 LU.  Where A is near-singular (degenerate complementarity) the reduced step may be
         inaccurate: its linear residual is checked and the full equilibrated LU used instead."""
         n = self.n
-        A = Jm[:n, :n]
+        Pb, Ub = jac.P_bands, jac.U_bands
+        # banded storage for solve_banded (upper, diagonal, lower): ab[1 + u - l, l] = A[u, l] -> offset d = u - l
         ab = np.zeros((3, n))
-        ab[0, 1:] = np.diagonal(A, 1)
-        ab[1] = np.diagonal(A)
-        ab[2, :-1] = np.diagonal(A, -1)
-        abT = np.zeros((3, n))  # A^T in banded storage
+        ab[0, 1:] = Pb[-1][1:]  # A[j-1, j]: row j-1 = j + (-1)
+        ab[1] = Pb[0]
+        ab[2, :-1] = Pb[1][:-1]  # A[j+1, j]
+        abT = np.zeros((3, n))  # A^T
         abT[0, 1:] = ab[2, :-1]
         abT[1] = ab[1]
         abT[2, :-1] = ab[0, 1:]
-        Kb, G = Jm[n:2 * n, :n], Jm[n:2 * n, n:2 * n]
-        wq, wU = Jm[2 * n, :n], Jm[2 * n, n:2 * n]
         try:
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore", sla.LinAlgWarning)
-                # rows of W = Kb A^-1 and of w A^-1 from A^T X = [Kb^T, wq]
+                # W^T = A^-T (kel K)^T and v = A^-T wq from one banded solve with n + 1 right-hand sides
                 rhs = np.empty((n, n + 1), order="F")
-                rhs[:, :n] = Kb.T
-                rhs[:, n] = wq
+                rhs[:, :n] = self._kKT
+                rhs[:, n] = jac.wq
                 X = sla.solve_banded((1, 1), abT, rhs, overwrite_b=True, check_finite=False)
         except (np.linalg.LinAlgError, ValueError):
-            return self._dense_step(F, Jm)
-        Wt, v = X[:, :n], X[:, n]  # Wt = W^T
-        # (W B)^T = B^T W^T and v B with B banded (B[k, j] != 0 for k - j in -1 .. 2): row operations on W^T
-        B = Jm[:n, n:2 * n]
+            return self._dense_step(F, jac.dense())
+        Wt, v = X[:, :n], X[:, n]
+        # (W B)^T = B^T W^T and v B, B banded by offsets d (B[j + d, j] = Ub[d][j]): slices of rows of W^T
         WBt = np.zeros((n, n))
         vB = np.zeros(n)
-        for d in (-1, 0, 1, 2):
-            j = np.arange(max(0, -d), min(n, n - d))
-            b = B[j + d, j]
-            WBt[j] += b[:, None] * Wt[j + d]
-            vB[j] += v[j + d] * b
-        S = np.zeros((n + 1, n + 1))
-        S[:n, :n] = G - WBt.T
-        S[:n, n] = Jm[n:2 * n, 2 * n]
-        S[n, :n] = wU - vB
+        for d, col in Ub.items():
+            lo, hi = max(0, -d), min(n, n - d)
+            WBt[lo:hi] += col[lo:hi, None] * Wt[lo + d:hi + d]
+            vB[lo:hi] += v[lo + d:hi + d] * col[lo:hi]
+        S = np.empty((n + 1, n + 1))
+        S[:n, :n] = self._kK * jac.dpc[None, :]
+        S[:n, :n] -= WBt.T
+        S[np.arange(n), np.arange(n)] += 1.0
+        S[:n, n] = -1.0
+        S[n, :n] = jac.wq * jac.dpc - vB
+        S[n, n] = 0.0
         F1, F2, F3 = F[:n], F[n:2 * n], F[2 * n]
         rhs = np.concatenate([-F2 + F1 @ Wt, [-F3 + v @ F1]])
         y = self._dense_step(-rhs, S)  # solves S y = rhs, equilibrated
         dU, dU0 = y[:n], y[n]
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", sla.LinAlgWarning)
-            dP = sla.solve_banded((1, 1), ab, -F1 - B @ dU, check_finite=False)
+            dP = sla.solve_banded((1, 1), ab, -F1 - jac.band_matvec(Ub, dU), check_finite=False)
         dz = np.concatenate([dP, dU, [dU0]])
-        lin = np.abs(Jm @ dz + F).max()
+        lin = np.abs(jac.matvec(dz) + F).max()
         if not np.isfinite(lin) or lin > 1e-8 * max(np.abs(F).max(), 1e-300):
-            return self._dense_step(F, Jm)
+            return self._dense_step(F, jac.dense())
         return dz
 
     def _merit(self, F, D):
