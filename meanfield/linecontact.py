@@ -664,6 +664,8 @@ class LineContact:
         boundary = p[-1] * u[-1] - p[0] * u[0]
         scale = max(abs(couette), abs(poiseuille), abs(rolling), 1e-300)
         balance = abs(down + up_fluid + boundary) / scale
+        # solid macro-rolling (Appendix A): -p_cont [grad u_up - grad u E_down / (E_down + E_up)] vanishes
+        # identically on the nominally flat, rigid counter-surface (E_down -> inf, u_down = 0; the paper's Sec. 2.5)
         parts = dict(adhesive=adhesive / self.w, couette=couette / self.w, poiseuille=poiseuille / self.w,
                      fluid_rolling=rolling / self.w, solid_rolling=0.0)
         mu = sum(parts.values())

@@ -135,3 +135,19 @@ def test_smooth_line_contact_from_1e_7_to_10_m_per_s(E_r, eta):
     # floor of the residual (step criterion); <= 4e-7 elsewhere
     assert np.all(c["mass_balance"] < 1e-3)
     assert np.all(np.diff(c["h_min"]) > 0)  # the film grows with speed
+
+
+@pytest.mark.stress
+@pytest.mark.parametrize("shape, size", [((63, 40), (1.3, 0.8)), ((97, 97), (1.0, 1.0)), ((40, 121), (0.5, 1.5))])
+def test_contact_and_cells_on_odd_rectangular_grids(shape, size):
+    psd = SelfAffinePSD(q0=2 * math.pi * 2, qr=2 * math.pi * 4, q1=2 * math.pi * 16, hurst=0.8, hrms=1e-2)
+    s = generate_surface(psd, shape, size, seed=5)
+    r = solve_contact(s, E_r=1.0, pressure=0.02)
+    assert 0 < r.contact.mean() < 1 and np.isfinite(r.mean_gap)
+    f = cell_factors(r, hrms=s.hrms())
+    P = np.asarray(f.phi_p)
+    # symmetric positive semi-definite tensor (to the cell solver's tolerance)
+    assert abs(P[0, 1] - P[1, 0]) < 1e-9 * abs(P).max() and np.all(np.linalg.eigvalsh(0.5 * (P + P.T)) > -1e-12)
+    # reciprocity phi_s = (u_mean / h_rms)(phi_fp - 1): exact in the discrete problem, to solver tolerance
+    assert f.phi_s == pytest.approx(r.mean_gap / s.hrms() * (f.phi_fp - 1), rel=1e-7, abs=1e-9)
+    assert f.mass_residual < 1e-8
