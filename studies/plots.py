@@ -4,7 +4,9 @@
   (phi_f, phi_fs: Fig. 6), ``<name>_phi_fp.png`` (Fig. 8); numerical points with standard-error bars,
   analytic lines, one colour per variant;
 * Stribeck curves -> ``<name>_stribeck.png``: friction coefficient and its parts, and the minimum film,
-  against the sliding speed on log axes (Figs. 1, 9, 10, 18-23).
+  against the sliding speed on log axes (Figs. 1, 9, 10, 18-23);
+* profiles (``[stribeck] profiles = true``) -> ``<name>_profiles.png``: fluid and contact pressure and the
+  mean separation across the contact at the slowest, a middle and the fastest speed, one row per variant.
 """
 from __future__ import annotations
 
@@ -46,7 +48,10 @@ def _load(store):
                 if k in g:
                     d[k] = FactorTable.from_hdf5(g[k])
             if "stribeck" in g:
-                d["stribeck"] = {k: g["stribeck"][k][()] for k in g["stribeck"]}
+                gs = g["stribeck"]
+                d["stribeck"] = {k: gs[k][()] for k in gs if isinstance(gs[k], h5py.Dataset)}
+                if "profiles" in gs:
+                    d["profiles"] = {k: gs["profiles"][k][()] for k in gs["profiles"]}
             out[v] = d
     return name, out
 
@@ -129,4 +134,23 @@ def plot(store, out_dir=None) -> list:
         ax[1][0].set_ylabel("minimum mean separation ū_min [µm]")
         fig.suptitle(f"Stribeck curves: {name}")
         paths.append(_save(plt, fig, out_dir / f"{name}_stribeck.png"))
+    withp = [v for v in data if "profiles" in data[v]]
+    if withp:
+        fig, ax = plt.subplots(len(withp), 2, figsize=(10, 3.2 * len(withp) + 0.6), squeeze=False)
+        for i, v in enumerate(withp):
+            pr, sp = data[v]["profiles"], data[v]["stribeck"]["speed"]
+            for k, ls in zip(sorted({0, len(sp) // 2, len(sp) - 1}), ("-", "--", ":")):
+                x = pr["x"][k] * 1e3
+                ax[i][0].plot(x, pr["p_fluid"][k] / 1e6, ls=ls, color="C0", label=f"fluid, v = {sp[k]:.2g} m/s")
+                ax[i][0].plot(x, pr["p_cont"][k] / 1e6, ls=ls, color="C3", label=f"contact, v = {sp[k]:.2g} m/s")
+                ax[i][1].semilogy(x, pr["gap"][k] * 1e6, ls=ls, color="k", label=f"v = {sp[k]:.2g} m/s")
+            ax[i][0].set_ylabel(f"{v}\npressure [MPa]")
+            ax[i][1].set_ylabel("mean separation ū [µm]")
+            for a in ax[i]:
+                a.grid(alpha=0.3)
+                a.legend(fontsize=7)
+        for a in ax[-1]:
+            a.set_xlabel("x [mm] (sliding towards +x)")
+        fig.suptitle(f"Line-contact profiles: {name}")
+        paths.append(_save(plt, fig, out_dir / f"{name}_profiles.png"))
     return paths

@@ -166,6 +166,8 @@ def _stribeck_task(scene, v, tasks, *, psd, q1) -> Task:
     s = scene.stribeck
     payload = dict(kind="stribeck", psd=psd, q1=q1, E_r=scene.E_r, factors=s.factors, **s.for_variant(v),
                    speeds=s.speeds.values().tolist(), nodes=s.nodes, case=s.case)
+    if s.profiles:  # only when asked: the hash (and reuse) of curves without profiles stays as it was
+        payload["profiles"] = True
     if s.factors == "numerical":
         payload["needs"] = [t.id for t in tasks if t.kind == "numerical" and t.variant == v]
     return Task(id=f"stribeck/{v}", kind="stribeck", variant=v, payload=payload,
@@ -288,6 +290,12 @@ def execute(payload: dict, path: str, needs: dict | None = None) -> str:
                     continue
                 d = g.create_dataset(k, data=np.asarray(v, dtype=float))
                 d.attrs["units"] = units.get(k, "1")
+            if payload.get("profiles"):
+                # one row per speed; x differs between speeds (the mesh follows the film)
+                gp = g.create_group("profiles")
+                for k, unit in (("x", "m"), ("p_fluid", "Pa"), ("p_cont", "Pa"), ("gap", "m")):
+                    d = gp.create_dataset(k, data=np.array([getattr(r, k) for r in curve["results"]]))
+                    d.attrs["units"] = unit
         f.attrs["seconds"] = time.perf_counter() - t0
     return str(path)
 

@@ -136,6 +136,7 @@ class StribeckSpec:
     nodes: int = 201
     case: str = "A"
     per_variant: dict = field(default_factory=dict)  # variant -> {radius, load, eta, tau1} overrides
+    profiles: bool = False  # also store p_fluid(x), p_cont(x), u(x) at every speed
 
     def for_variant(self, variant) -> dict:
         """radius, load, eta, tau1 of one variant (the overrides of ``per_variant`` applied)."""
@@ -265,6 +266,12 @@ def _stribeck(where, s, factors, variants) -> StribeckSpec:
     case = s.get("case", d.case)
     if case not in ("A", "B"):
         _err(w, f"case = {case!r}; allowed: 'A', 'B'")
+    if src == "numerical" and factors.case != case:
+        _err(w, f"case = {case!r} but [factors] case = {factors.case!r}: the line contact needs tables of its own "
+                "case (phi_s, phi_fs change sign, eq 8)")
+    profiles = s.get("profiles", d.profiles)
+    if not isinstance(profiles, bool):
+        _err(w, f"profiles = {profiles!r}; allowed: true, false")
     return StribeckSpec(
         factors=src,
         radius=float(_num(w, "radius", s.get("radius", d.radius), lo=0.0, lo_open=True)),
@@ -273,7 +280,8 @@ def _stribeck(where, s, factors, variants) -> StribeckSpec:
         tau1=float(_num(w, "tau1", s.get("tau1", d.tau1), lo=0.0)),
         speeds=Range.parse(w, "speeds", s["speeds"]) if "speeds" in s else d.speeds,
         nodes=int(_num(w, "nodes", s.get("nodes", d.nodes), lo=21, hi=20001, integer=True)),
-        case=case, per_variant=_per_variant(f"{w}.per_variant", s.get("per_variant", {}), variants))
+        case=case, per_variant=_per_variant(f"{w}.per_variant", s.get("per_variant", {}), variants),
+        profiles=profiles)
 
 
 def _per_variant(where, table, variants) -> dict:

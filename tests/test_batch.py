@@ -296,3 +296,28 @@ nodes = 61
             load_scene(write_scene(tmp_path, t2, "bad.toml"))
     with pytest.raises(SceneError, match="exactly one"):
         load_scene(write_scene(tmp_path, text.replace("[material]", "[psd]\nq0 = 1.0\n[material]"), "both.toml"))
+
+
+def test_profiles_output_and_case_consistency(tmp_path):
+    # "which outputs": profiles are stored only when the scene asks for them, one row per speed, and drawn
+    base = SMALL.split("[factors]")[0] + '[stribeck]\nfactors = "analytic"\nspeeds = { min = 0.1, max = 1.0, n = 2 }\n'
+    sc = load_scene(write_scene(tmp_path, base + "profiles = true\n", "prof.toml"))
+    store = run(sc, tmp_path / "out", executor=make_executor_serial())
+    with h5py.File(store) as f:
+        g = f["iso/stribeck/profiles"]
+        assert g["p_fluid"].shape == g["x"].shape == (2, 201) and g["gap"].attrs["units"] == "m"
+        # the profile integrates to the load per unit length (trapezoid = the solver's hat-function rule)
+        w = np.trapezoid(g["p_fluid"][0] + g["p_cont"][0], g["x"][0])
+        assert w == pytest.approx(100.0, rel=1e-6)
+    from studies.plots import plot
+
+    assert any(p.name.endswith("_profiles.png") for p in plot(store, tmp_path / "figs"))
+    plain = plan(load_scene(write_scene(tmp_path, base, "plain.toml")), tmp_path / "o2")
+    assert all("profiles" not in t.payload for t in plain.tasks)
+    for bad, needle in (("profiles = 1\n", "profiles = 1"),):
+        with pytest.raises(SceneError, match=needle):
+            load_scene(write_scene(tmp_path, base + bad, "bad.toml"))
+    # numerical tables must be made for the line contact's own case (phi_s, phi_fs flip sign, eq 8)
+    num = SMALL + '\n[stribeck]\nfactors = "numerical"\ncase = "B"\n'
+    with pytest.raises(SceneError, match="case"):
+        load_scene(write_scene(tmp_path, num, "case.toml"))
