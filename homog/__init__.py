@@ -15,7 +15,7 @@ Pipeline (each stage a module named after its physics):
 Everything is SI; physical parameters are keyword-only.
 """
 from .errors import NoConvergence, UnresolvedSpectrum
-from .psd import SelfAffinePSD, psd_1d_from_2d, psd_2d_from_1d
+from .psd import SelfAffinePSD, TabulatedPSD, psd_1d_from_2d, psd_2d_from_1d
 from .surface import Surface, generate_surface, line_scan_psd
 from .contact import ContactResult, load_path, load_path_table, solve_contact
 from .reynolds import CellFactors, cell_factors
@@ -24,7 +24,7 @@ from .factors import FactorTable, factor_table
 __version__ = "0.1.0"
 
 __all__ = [
-    "NoConvergence", "UnresolvedSpectrum", "SelfAffinePSD", "psd_1d_from_2d", "psd_2d_from_1d",
+    "NoConvergence", "UnresolvedSpectrum", "SelfAffinePSD", "TabulatedPSD", "psd_1d_from_2d", "psd_2d_from_1d",
     "Surface", "generate_surface", "line_scan_psd", "ContactResult", "solve_contact", "load_path",
     "load_path_table", "CellFactors", "cell_factors", "FactorTable", "factor_table", "__version__",
 ]

@@ -33,7 +33,7 @@ from . import _validate as V
 from .errors import UnresolvedSpectrum
 from .fft import hermitian_weights, wavevectors
 
-__all__ = ["SelfAffinePSD", "psd_1d_from_2d", "psd_2d_from_1d", "GridSpectrum"]
+__all__ = ["SelfAffinePSD", "TabulatedPSD", "psd_1d_from_2d", "psd_2d_from_1d", "GridSpectrum"]
 
 _EDGE = 1e-12  # relative slack on band edges: q = 2 pi k / L must hit q0 = 2 pi / L exactly
 
@@ -430,6 +430,124 @@ def _integrate_band(f, k, psd) -> float:
         val, _ = integrate.quad(lambda s: float(f(s)), a, b, epsabs=0.0, epsrel=1e-12, limit=200)
         total += val
     return total
+
+
+class TabulatedPSD:
+    """A measured angular-averaged PSD, tabulated: C(q) log-log interpolated (a power law between samples),
+    zero outside [q[0], q[-1]].  For Persson's theory of a measured topography.
+
+    Parameters
+    ----------
+    q : 1/m, ascending, > 0 (at least 2 points);  C : m^4, > 0, same length (angular average, the convention
+    of this module: h_rms^2 = 2 pi int q C dq);  D : anisotropy <qx^2/q^2>_C in (0, 1) (1/2 isotropic; a map's
+    own estimate is :meth:`homog.Surface.D`).
+
+    Moments are exact for the interpolant.  ``qr`` is only the end of the first 1/6 decade (the
+    magnification strip Persson's separation integrals treat as one): there is no roll-off kink.
+    """
+
+    anisotropy = "angular"
+    hurst = float("nan")
+
+    def __init__(self, q, C, *, D=0.5):
+        q = np.asarray(q, dtype=float)
+        C = np.asarray(C, dtype=float)
+        if q.ndim != 1 or q.size < 2 or C.shape != q.shape:
+            raise ValueError(f"q and C must be 1-D of the same length >= 2, got shapes {q.shape} and {C.shape}")
+        if np.any(~np.isfinite(q)) or np.any(q <= 0) or np.any(np.diff(q) <= 0):
+            raise ValueError("q must be finite, > 0 and strictly ascending (1/m)")
+        if np.any(~np.isfinite(C)) or np.any(C <= 0):
+            raise ValueError("C must be finite and > 0 (m^4); drop empty bins")
+        self.q, self.C = q, C
+        self._D = V.real("D", D, lo=0.0, hi=1.0, lo_open=True, hi_open=True)
+        self.q0, self.q1 = float(q[0]), float(q[-1])
+        self.qr = min(self.q0 * 10 ** (1 / 6), self.q1)
+        self._lq, self._lC = np.log(q), np.log(C)
+        self._s = np.diff(self._lC) / np.diff(self._lq)  # power-law exponent of each segment
+
+    @classmethod
+    def from_surface(cls, surface, *, bins=40, match_hrms=True) -> "TabulatedPSD":
+        """The angular-averaged periodogram of a height map (:meth:`homog.Surface.psd_angular`) and its D.
+
+        The few wavevectors of the longest-wavelength rings are poorly represented by log-bin means (measured
+        on a 256^2 map: h_rms of the tabulated spectrum 7 % low); with ``match_hrms`` (default) C is rescaled
+        so that h_rms is the map's own (the rms slope then +5 % at 256^2, +3 % at 512^2, measured)."""
+        q, C = surface.psd_angular(bins)
+        # bins at the FFT's round-off floor (14 decades below the peak) carry no roughness, only noise
+        keep = C > 1e-14 * C.max()
+        q, C = q[keep], C[keep]
+        # the first bin's centre lies above the map's smallest wavenumber 2 pi / L: continue it flat down to
+        # there (a roll-off plateau), or the longest wavelengths -- most of h_rms -- would be lost
+        q_min = 2 * math.pi / max(surface.size)
+        if q_min < q[0]:
+            q, C = np.concatenate([[q_min], q]), np.concatenate([[C[0]], C])
+        t = cls(q, C, D=surface.D())
+        return cls(q, C * (surface.hrms() / t.hrms) ** 2, D=t.D) if match_hrms else t
+
+    def C_iso(self, q) -> np.ndarray:
+        q = np.asarray(q, dtype=float)
+        with np.errstate(divide="ignore"):
+            lq = np.log(np.where(q > 0, q, 1.0))
+        val = np.exp(np.interp(lq, self._lq, self._lC))
+        return np.where((q >= self.q0) & (q <= self.q1), val, 0.0)
+
+    angular_average = C_iso
+
+    def radial_integral(self, q, power) -> np.ndarray:
+        """``int_{q0}^{q} q'^power C(q') dq'`` (exact for the interpolant); q clipped to [q0, q1]."""
+        q = np.clip(np.asarray(q, dtype=float), self.q0, self.q1)
+        a, b, s = self.q[:-1], self.q[1:], self._s
+        k = power + s  # integrand C_i (q/q_i)^s q^power = C_i q_i^power t^(s + power), t = q / q_i
+        pref = self.C[:-1] * a ** (power + 1)
+        seg = pref * np.array([_power_integral(ki, 1.0, bi / ai) for ki, ai, bi in zip(k, a, b)])
+        cum = np.concatenate([[0.0], np.cumsum(seg)])
+        i = np.clip(np.searchsorted(self.q, q, side="right") - 1, 0, len(a) - 1)
+        part = np.array([_power_integral(k[j], 1.0, x / a[j]) for j, x in zip(i.ravel(), q.ravel())]).reshape(q.shape)
+        return cum[i] + part * pref[i]
+
+    def moment(self, n: int) -> float:
+        """2-D spectral moment m_n = 2 pi int q^(n+1) C dq."""
+        return float(2 * math.pi * self.radial_integral(self.q1, n + 1))
+
+    @property
+    def hrms(self) -> float:
+        return math.sqrt(self.moment(0))
+
+    @property
+    def m2(self) -> float:
+        return self.moment(2)
+
+    @property
+    def m4(self) -> float:
+        return self.moment(4)
+
+    @property
+    def rms_slope(self) -> float:
+        return math.sqrt(self.m2)
+
+    @property
+    def D(self) -> float:
+        return self._D
+
+    @property
+    def tripp(self) -> float:
+        return 1.0 / self._D - 1.0
+
+    @property
+    def m2_directional(self) -> tuple:
+        return self._D * self.m2, (1 - self._D) * self.m2
+
+    def statistics(self) -> dict:
+        m2x, m2y = self.m2_directional
+        return dict(hrms=self.hrms, m2=self.m2, m4=self.m4, rms_slope=self.rms_slope, m2x=m2x, m2y=m2y, D=self.D,
+                    tripp=self.tripp)
+
+    def parameters(self) -> dict:
+        return dict(kind="tabulated", q=self.q.tolist(), C=self.C.tolist(), D=self._D)
+
+    def __repr__(self) -> str:
+        return (f"TabulatedPSD({self.q.size} points, q = {self.q0:.4g} .. {self.q1:.4g} 1/m, hrms={self.hrms:.4g}, "
+                f"D={self._D:.4g})")
 
 
 def psd_1d_from_2d(q, c2d, *, q_max: float, breakpoints=()) -> np.ndarray:

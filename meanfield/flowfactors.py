@@ -45,7 +45,7 @@ from scipy import optimize
 from homog import _validate as V
 from homog.errors import NoConvergence
 from homog.factors import FactorTable
-from homog.psd import SelfAffinePSD
+from homog.psd import SelfAffinePSD, TabulatedPSD
 
 from .gaps import GapModel
 from .persson import PerssonContact
@@ -245,8 +245,8 @@ class PerssonFactors:
     """
 
     def __init__(self, *, psd, E_r, gap_cutoff=None, gamma_p=0.45, panels_per_decade=12, bins_per_decade=30):
-        if not isinstance(psd, SelfAffinePSD):
-            raise ValueError(f"psd must be a SelfAffinePSD, got {type(psd).__name__}")
+        if not isinstance(psd, (SelfAffinePSD, TabulatedPSD)):
+            raise ValueError(f"psd must be a SelfAffinePSD or a TabulatedPSD, got {type(psd).__name__}")
         self.psd = psd
         self.contact = PerssonContact(psd=psd, E_r=E_r, gamma_p=gamma_p, panels_per_decade=panels_per_decade)
         self.gaps = GapModel(contact=self.contact, gap_cutoff=gap_cutoff, bins_per_decade=bins_per_decade)

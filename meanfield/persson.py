@@ -23,7 +23,7 @@ from scipy import integrate, special
 from scipy.interpolate import PchipInterpolator
 
 from homog import _validate as V
-from homog.psd import SelfAffinePSD
+from homog.psd import SelfAffinePSD, TabulatedPSD
 
 __all__ = ["PerssonContact"]
 
@@ -161,7 +161,7 @@ class PerssonContact:
 
     Parameters (keyword-only)
     ----------
-    psd : SelfAffinePSD
+    psd : SelfAffinePSD or TabulatedPSD (a measured spectrum)
     E_r : float, Pa            reduced modulus
     gamma_p : float            correction factor of the separation formula (Persson 2007: 0.4-0.45;
                                default 0.45, the value behind THEORY.md's alpha = 1.74, beta = 0.095)
@@ -169,8 +169,8 @@ class PerssonContact:
     """
 
     def __init__(self, *, psd, E_r, gamma_p=0.45, panels_per_decade=6):
-        if not isinstance(psd, SelfAffinePSD):
-            raise ValueError(f"psd must be a SelfAffinePSD, got {type(psd).__name__}")
+        if not isinstance(psd, (SelfAffinePSD, TabulatedPSD)):
+            raise ValueError(f"psd must be a SelfAffinePSD or a TabulatedPSD, got {type(psd).__name__}")
         self.psd = psd
         self.E_r = V.positive("E_r", E_r)
         self.gamma_p = V.real("gamma_p", gamma_p, lo=0.0, hi=1.0)
@@ -199,6 +199,8 @@ class PerssonContact:
         """``int_{q0}^{q} q'^3 C(q') dq'`` (1/m^0... m^4 x 1/m^4 = dimensionless slope^2 / (2 pi))."""
         q = np.asarray(q, dtype=float)
         p = self.psd
+        if isinstance(p, TabulatedPSD):
+            return p.radial_integral(q, 3)
         if p.anisotropy == "angular" or p.tripp == 1.0:
             H = p.hurst
             qq = np.clip(q, p.q0, p.q1)

@@ -230,10 +230,21 @@ def _plan_topography(scene, out, tdir) -> Plan:
                        E_r=scene.E_r, pressures=(f.loads.values() * scene.E_r * slope).tolist(), case=f.case,
                        gap_cutoff=f.gap_cutoff)
         cost = _SECONDS_PER_LOAD_256 * f.loads.n * (n[0] * n[1] / 256 ** 2) * math.log(max(n)) / math.log(256)
-        tasks.append(Task(id="numerical/measured/r0", kind="numerical", variant="measured", payload=payload,
-                          cost=cost, path=Path()))
+        if "numerical" in f.sources:
+            tasks.append(Task(id="numerical/measured/r0", kind="numerical", variant="measured", payload=payload,
+                              cost=cost, path=Path()))
+        if "analytic" in f.sources:
+            pay = dict(kind="analytic", file=scene.topography["file"], sha256=scene.topography["sha256"],
+                       E_r=scene.E_r, u_over_h=f.separations.values().tolist(), case=f.case,
+                       gap_cutoff=f.gap_cutoff, shear=f.shear)
+            tasks.append(Task(id="analytic/measured", kind="analytic", variant="measured", payload=pay, cost=0.2,
+                              path=Path()))
+            notes.append("analytic factors of the map: Persson theory on its angular-averaged periodogram and D")
     if s is not None:
-        tasks.append(_stribeck_task(scene, "measured", tasks, psd=None, q1=None))
+        st = _stribeck_task(scene, "measured", tasks, psd=None, q1=None)
+        if s.factors == "analytic":
+            st.payload.update(file=scene.topography["file"], sha256=scene.topography["sha256"])
+        tasks.append(st)
     return _finish(scene, out, tdir, tasks, notes)
 
 
@@ -256,6 +267,10 @@ def execute(payload: dict, path: str, needs: dict | None = None) -> str:
     t0 = time.perf_counter()
     kind = payload["kind"]
     psd = _psd(payload) if payload.get("psd") is not None else None
+    if psd is None and "file" in payload and kind != "topography":
+        from homog import TabulatedPSD
+
+        psd = TabulatedPSD.from_surface(load_topography(payload["file"]))  # a measured map's own spectrum
     with atomic_h5(path) as f:
         f.attrs["task"] = json.dumps(payload, default=str)
         if kind == "topography":

@@ -182,7 +182,7 @@ def parse_scene(data: dict, *, where="scene", source="") -> Scene:
         _err(where, f"name = {name!r} must be a word of letters, digits, '_' or '-'")
     seed = _num(where, "seed", data.get("seed", 0), lo=0, integer=True)
     topography = None
-    if "topography" in data:  # one measured map: numerical factors only (Persson needs a model spectrum)
+    if "topography" in data:  # one measured map: its own grid for the cells, its periodogram for Persson
         topography = _topography(f"{where}.topography", data["topography"], where)
         if "variants" in data:
             _err(where, "[variants] needs [psd]; a [topography] scene has the single variant 'measured'")
@@ -204,11 +204,9 @@ def parse_scene(data: dict, *, where="scene", source="") -> Scene:
     E_r = float(_num(f"{where}.material", "E_r", data["material"]["E_r"], lo=0.0, lo_open=True))
     default_sources = ("numerical",) if topography else FactorsSpec().sources
     factors = _factors(where, data["factors"], default_sources) if "factors" in data else None
-    if topography and factors is not None and factors.sources != ("numerical",):
-        _err(f"{where}.factors", "sources must be ['numerical'] for a measured topography (no model spectrum)")
+    # on a measured map, "analytic" means Persson's theory on the map's own tabulated spectrum
+    # (homog.TabulatedPSD.from_surface: angular-averaged periodogram, its D)
     stribeck = _stribeck(where, data["stribeck"], factors, variants) if "stribeck" in data else None
-    if topography and stribeck is not None and stribeck.factors != "numerical":
-        _err(f"{where}.stribeck", "factors must be 'numerical' for a measured topography (no model spectrum)")
     if factors is None and stribeck is None:
         _err(where, "nothing to do: give [factors] and/or [stribeck]")
     return Scene(name=name, psd=psd, variants={k: dict(v) for k, v in variants.items()}, E_r=E_r, factors=factors,

@@ -288,12 +288,25 @@ nodes = 61
     with h5py.File(store) as f:
         np.testing.assert_array_equal(f["measured/numerical/phi_p_xx"][()], ref.phi_p_xx)
         assert f["measured/stribeck/mu"].shape == (2,)
-    with pytest.raises(SceneError, match="factors must be 'numerical'"):
-        load_scene(write_scene(tmp_path, text.replace('factors = "numerical"', 'factors = "analytic"'), "an.toml"))
-    for bad, needle in (('sources = ["analytic"]', "sources must be"), ("", "does not exist")):
-        t2 = text.replace("loads = {", f"{bad}\nloads = {{") if bad else text.replace("map.h5", "nope.h5")
-        with pytest.raises(SceneError, match=needle):
-            load_scene(write_scene(tmp_path, t2, "bad.toml"))
+    # the analytic side of a map: Persson theory on its own tabulated spectrum, same numbers as by hand
+    from homog import TabulatedPSD
+    from meanfield import persson_table
+
+    an = text.replace("loads = {", 'sources = ["numerical", "analytic"]\nloads = {').replace(
+        'factors = "numerical"', 'factors = "analytic"')
+    sa = load_scene(write_scene(tmp_path, an, "an.toml"))
+    pa = plan(sa, tmp_path / "out")
+    assert sorted(t.kind for t in pa.tasks) == ["analytic", "numerical", "stribeck"]
+    assert next(t for t in pa.tasks if t.kind == "numerical").done  # the map's cells are reused
+    store = run(sa, tmp_path / "out", executor=make_executor_serial())
+    tp = TabulatedPSD.from_surface(s)
+    u = np.array(next(t for t in pa.tasks if t.kind == "analytic").payload["u_over_h"]) * tp.hrms
+    ref = persson_table(tp, E_r=6.67e6, separations=u, gap_cutoff=1e-3 * tp.hrms)
+    with h5py.File(store) as f:
+        np.testing.assert_array_equal(f["measured/analytic/phi_p_xx"][()], ref.phi_p_xx)
+        assert np.all(f["measured/stribeck/balance"][()] < 1e-8)
+    with pytest.raises(SceneError, match="does not exist"):
+        load_scene(write_scene(tmp_path, text.replace("map.h5", "nope.h5"), "bad.toml"))
     with pytest.raises(SceneError, match="exactly one"):
         load_scene(write_scene(tmp_path, text.replace("[material]", "[psd]\nq0 = 1.0\n[material]"), "both.toml"))
 

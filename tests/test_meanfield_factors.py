@@ -274,3 +274,40 @@ def test_paper_figs_5_to_8_trends():
     # Fig. 6d: phi_f independent of gamma; phi_fs ~ D at large separation
     np.testing.assert_allclose(T["tripp_8"].phi_f, T["tripp_0.125"].phi_f, rtol=1e-12)
     assert T["tripp_0.125"].phi_fs[-1] / T["tripp_8"].phi_fs[-1] == pytest.approx(8.0, rel=0.1)  # D ratio
+
+
+def test_tabulated_spectrum_reproduces_the_model_and_reads_a_map():
+    import math
+
+    from homog import TabulatedPSD, generate_surface
+
+    psd = SelfAffinePSD(q0=2e3, qr=3.3e4, q1=2e6, hurst=0.8, hrms=1e-6)
+    q = np.unique(np.concatenate([np.geomspace(psd.q0, psd.q1, 200), [psd.qr]]))
+    t = TabulatedPSD(q, psd.angular_average(q), D=0.5)
+    # a power law between samples that include the kink: the interpolant is the model, moments exact
+    for n in (0, 2, 4):
+        assert t.moment(n) == pytest.approx(psd.moment(n), rel=1e-12)
+    u = np.geomspace(0.05, 6, 30) * psd.hrms
+    a = persson_table(psd, E_r=6.67e6, separations=u)
+    b = persson_table(t, E_r=6.67e6, separations=u)
+    for k in ("p_cont", "area_fraction", "phi_p_xx", "phi_s", "phi_f", "phi_fs", "phi_fp"):
+        # only the wavenumber panels differ (not split at qr): measured <= 5.8e-4 of each column's scale
+        assert np.abs(b.columns[k] - a.columns[k]).max() <= 2e-3 * np.abs(a.columns[k]).max(), k
+    # a height map's own periodogram and anisotropy
+    small = SelfAffinePSD(q0=2e3, qr=6e3, q1=2e5, hurst=0.8, hrms=1e-6, tripp=3.0)
+    L = 2 * math.pi / small.q0
+    s = generate_surface(small, (256, 256), (L, L), seed=4)
+    m = TabulatedPSD.from_surface(s, bins=40)
+    assert m.D == s.D()
+    assert m.hrms == pytest.approx(s.hrms(), rel=1e-12)  # rescaled to the map's own h_rms
+    # the rms slope then follows from the shape of the binned periodogram: measured +5.1 % at 256^2, +3.2 % at
+    # 512^2 (the binning error shrinks with the grid)
+    assert m.rms_slope == pytest.approx(s.rms_slope(), rel=0.08)
+    tab = persson_table(m, E_r=6.67e6, separations=np.geomspace(0.2, 4, 8) * s.hrms())
+    assert np.all(np.isfinite(tab.phi_p_xx)) and np.all(np.diff(tab.p_cont) < 0)
+    with pytest.raises(ValueError, match="ascending"):
+        TabulatedPSD([2.0, 1.0], [1.0, 1.0])
+    with pytest.raises(ValueError, match="C must be"):
+        TabulatedPSD([1.0, 2.0], [1.0, 0.0])
+    with pytest.raises(ValueError, match="D"):
+        TabulatedPSD([1.0, 2.0], [1.0, 1.0], D=1.0)
