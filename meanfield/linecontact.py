@@ -561,8 +561,10 @@ class LineContact:
         u = np.interp(x, r.x, r.gap - 0.5 * r.x ** 2 / self.R) + 0.5 * x ** 2 / self.R
         return np.concatenate([p / self.ps, u / self.delta, [r.u0 / self.delta]])
 
-    def stribeck(self, speeds) -> dict:
+    def stribeck(self, speeds, *, progress=None) -> dict:
         """Solve at every speed (ascending continuation, bisecting in log speed where Newton fails).
+
+        progress : a tqdm bar over the speeds; None (default) shows it only on an interactive terminal.
 
         Returns a dict of arrays: speed, mu, each friction part, h_min, h_central, fluid_load_fraction,
         balance, mass_balance, iterations; and ``results`` (the list of :class:`LineContactResult`)."""
@@ -576,18 +578,29 @@ class LineContact:
         Ep = 2 * self.E_r
         M = self.w / (Ep * self.R) / np.sqrt(self.eta * sp / (Ep * self.R))
         start = int(np.argmin(np.abs(np.log(M[order] / 10.0))))
-        results[order[start]] = self._anchor(sp[order[start]])
-        for seq in (order[start:], order[:start][::-1]):
-            prev, prev2 = results[order[start]], None
-            for k in seq:
-                if results[k] is not None:
-                    prev = results[k]
-                    continue
-                try:
-                    r = self.solve(sp[k], initial=(prev, prev2))
-                except NoConvergence:
-                    r = self._continue(prev, sp[k])
-                results[k], prev2, prev = r, prev, r
+        import sys
+
+        from tqdm import tqdm
+
+        show = progress if progress is not None else sys.stderr.isatty()
+        bar = tqdm(total=sp.size, unit="speed", disable=not show, file=sys.stderr, leave=False)
+        try:
+            results[order[start]] = self._anchor(sp[order[start]])
+            bar.update()
+            for seq in (order[start:], order[:start][::-1]):
+                prev, prev2 = results[order[start]], None
+                for k in seq:
+                    if results[k] is not None:
+                        prev = results[k]
+                        continue
+                    try:
+                        r = self.solve(sp[k], initial=(prev, prev2))
+                    except NoConvergence:
+                        r = self._continue(prev, sp[k])
+                    results[k], prev2, prev = r, prev, r
+                    bar.update()
+        finally:
+            bar.close()
         keys = ["mu", "h_min", "h_central", "fluid_load_fraction", "balance", "iterations"]
         out = {key: np.array([getattr(r, key) for r in results]) for key in keys}
         out["mass_balance"] = np.array([r.info["mass_balance"] for r in results])
