@@ -89,7 +89,36 @@ class GridSpectrum:
         return float(np.sum(self.weights * self.C * cos2) / np.sum(self.weights * self.C))
 
 
-class SelfAffinePSD:
+class _MomentStatistics:
+    """h_rms, slope and curvature statistics from the spectral moments ``moment(n)`` of a spectrum."""
+
+    @property
+    def h2(self) -> float:
+        """Mean-square roughness <h^2> = m0 (m^2)."""
+        return self.moment(0)
+
+    @property
+    def hrms(self) -> float:
+        """rms roughness (m)."""
+        return math.sqrt(self.moment(0))
+
+    @property
+    def m2(self) -> float:
+        """Mean-square slope <|grad h|^2> = int q^2 C d^2q."""
+        return self.moment(2)
+
+    @property
+    def m4(self) -> float:
+        """Fourth moment int q^4 C d^2q (1/m^2): mean-square curvature-like quantity."""
+        return self.moment(4)
+
+    @property
+    def rms_slope(self) -> float:
+        """rms slope sqrt(<|grad h|^2>)."""
+        return math.sqrt(self.m2)
+
+
+class SelfAffinePSD(_MomentStatistics):
     """Self-affine PSD with a flat roll-off, optionally anisotropic.
 
     Parameters (keyword-only, SI units)
@@ -225,31 +254,6 @@ class SelfAffinePSD:
     def moment(self, n: int) -> float:
         """Exact 2-D spectral moment ``m_n = int d^2q |q|^n C(q)`` (n = 0, 2, 4 for 'elliptic')."""
         return self.C0 * self._unit_moment(n)
-
-    @property
-    def h2(self) -> float:
-        """Mean-square roughness <h^2> = m0 (m^2)."""
-        return self.moment(0)
-
-    @property
-    def hrms(self) -> float:
-        """rms roughness (m)."""
-        return math.sqrt(self.moment(0))
-
-    @property
-    def m2(self) -> float:
-        """Mean-square slope <|grad h|^2> = int q^2 C d^2q."""
-        return self.moment(2)
-
-    @property
-    def m4(self) -> float:
-        """Fourth moment int q^4 C d^2q (1/m^2): mean-square curvature-like quantity."""
-        return self.moment(4)
-
-    @property
-    def rms_slope(self) -> float:
-        """rms slope sqrt(<|grad h|^2>)."""
-        return math.sqrt(self.m2)
 
     @property
     def m2_directional(self) -> tuple:
@@ -432,7 +436,7 @@ def _integrate_band(f, k, psd) -> float:
     return total
 
 
-class TabulatedPSD:
+class TabulatedPSD(_MomentStatistics):
     """A measured angular-averaged PSD, tabulated: C(q) log-log interpolated (a power law between samples),
     zero outside [q[0], q[-1]].  For Persson's theory of a measured topography.
 
@@ -508,22 +512,6 @@ class TabulatedPSD:
     def moment(self, n: int) -> float:
         """2-D spectral moment m_n = 2 pi int q^(n+1) C dq."""
         return float(2 * math.pi * self.radial_integral(self.q1, n + 1))
-
-    @property
-    def hrms(self) -> float:
-        return math.sqrt(self.moment(0))
-
-    @property
-    def m2(self) -> float:
-        return self.moment(2)
-
-    @property
-    def m4(self) -> float:
-        return self.moment(4)
-
-    @property
-    def rms_slope(self) -> float:
-        return math.sqrt(self.m2)
 
     @property
     def D(self) -> float:

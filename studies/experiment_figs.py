@@ -132,13 +132,9 @@ def plot_all(store, out_dir) -> list:
     out_dir = Path(out_dir)
     paths = []
 
-    def factors(names, labels, title, path, column, ylabel):
-        fig, ax = plt.subplots(figsize=(5.5, 4.2))
-        for n, lab in zip(names, labels):
-            t = tables[n]
-            ax.plot(t.mean_gap * 1e6, column(t), label=lab)
+    def finish(fig, ax, xlabel, ylabel, title, path):
         ax.set_xscale("log")
-        ax.set_xlabel("mean separation ū [µm]")
+        ax.set_xlabel(xlabel)
         ax.set_ylabel(ylabel)
         ax.set_title(title)
         ax.grid(alpha=0.3)
@@ -148,22 +144,18 @@ def plot_all(store, out_dir) -> list:
         plt.close(fig)
         paths.append(path)
 
+    def factors(names, labels, title, path, column, ylabel):
+        fig, ax = plt.subplots(figsize=(5.5, 4.2))
+        for n, lab in zip(names, labels):
+            ax.plot(tables[n].mean_gap * 1e6, column(tables[n]), label=lab)
+        finish(fig, ax, "mean separation ū [µm]", ylabel, title, path)
+
     def stribeck(names, labels, title, path):
         fig, ax = plt.subplots(figsize=(5.5, 4.2))
         ax.axvspan(*MEASURED, color="0.9", label="measured speeds")
         for n, lab in zip(names, labels):
-            c = curves[n]
-            ax.plot(c["speed"], c["mu"], "-", label=lab)
-        ax.set_xscale("log")
-        ax.set_xlabel("sliding speed v [m/s]")
-        ax.set_ylabel("friction coefficient μ")
-        ax.set_title(title)
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
-        fig.tight_layout()
-        fig.savefig(path, dpi=110)
-        plt.close(fig)
-        paths.append(path)
+            ax.plot(curves[n]["speed"], curves[n]["mu"], "-", label=lab)
+        finish(fig, ax, "sliding speed v [m/s]", "friction coefficient μ", title, path)
 
     q1n = [f"cyl3_q1_{q:.1e}" for q in Q1_FIG18]
     q1l = [f"q1 = {q:.1e} 1/m" for q in Q1_FIG18]
