@@ -437,8 +437,11 @@ class LineContact:
           speed): it settles the elastic, contact and load equations first, a robust homotopy in effect, but
           its "small residual" may leave the Reynolds flux far off (measured: 100 % flux spread at residual
           4e-5, O-ring cord at 93 N).  Phase 2 continues from there with the Reynolds rows weighted as relative
-          flux errors (``_D``), the criterion of convergence.  Phase 3 restarts from the initial state without
-          smoothing, which can stall Newton at ~1e-4 (measured: the same cord at 2.5-8 mm/s).
+          flux errors (``_D``), the criterion of convergence, without smoothing (smoothing there stalled it:
+          measured).  Phases 3 and 4 repeat 1 and 2 from the initial state without smoothing, which itself can
+          stall Newton at ~1e-4 (measured: the same cord at 2.5-8 mm/s).
+        * ``warm`` (a start from a neighbouring speed's solution): first up to 12 iterations in the final merit
+          directly (5-6 per speed step in a Stribeck sweep, measured), then the phases above from the start.
         * A phase ends on stagnation: less than a halving over the last 20 of at least 40 iterations.  Slow
           linear stretches of ~0.5 %/iteration occur on the way in (steep p_cont(u), cavitation fronts moving
           node by node) and end in quadratic convergence; they are not failures."""
