@@ -236,9 +236,9 @@ class LineContact:
         cum = np.concatenate([[0.0], np.cumsum(0.5 * (rho[1:] + rho[:-1]) * np.diff(t))])
         return np.interp(np.linspace(0, cum[-1], self.n), cum, t)
 
-    def _fac(self, U, faces=False):
-        """Factors and their U-derivatives at scaled separations U (the table's own piecewise derivatives);
-        on ``faces`` only the pressure flow factor, all the Reynolds conductance needs."""
+    def _fac(self, U, faces=False, deriv=True):
+        """Factors and (with ``deriv``) their U-derivatives at scaled separations U (the table's own
+        piecewise derivatives); on ``faces`` only the pressure flow factor, all the Reynolds conductance needs."""
         n = U.size
         if self.factors is None:
             one, zero = np.ones(n), np.zeros(n)
@@ -246,15 +246,17 @@ class LineContact:
                         phif=one, phifs=zero, phifp=one)
         u = np.maximum(U, 1e-12) * self.delta
         names = ("phi_p_xx",) if faces else ("p_cont", "phi_p_xx", "phi_s")
-        f = self.factors.interpolate(u, names=names, derivative=True)
+        f = self.factors.interpolate(u, names=names, derivative=deriv)
         # where the contact percolates phi_p = 0 and the fluid pressure would be undetermined: a floor
         # of phi_p_min keeps the Reynolds operator regular (flow there is ~1e-6 of the smooth value)
         phip = np.maximum(f["phi_p_xx"], self.phi_p_min)
-        dphip = np.where(f["phi_p_xx"] > self.phi_p_min, f["d_phi_p_xx"] * self.delta, 0.0)
-        out = dict(phip=phip, dphip=dphip)
+        out = dict(phip=phip)
+        if deriv:
+            out["dphip"] = np.where(f["phi_p_xx"] > self.phi_p_min, f["d_phi_p_xx"] * self.delta, 0.0)
         if not faces:
-            out.update(pc=f["p_cont"] / self.ps, dpc=f["d_p_cont"] * self.delta / self.ps, phis=f["phi_s"],
-                       dphis=f["d_phi_s"] * self.delta)
+            out.update(pc=f["p_cont"] / self.ps, phis=f["phi_s"])
+            if deriv:
+                out.update(dpc=f["d_p_cont"] * self.delta / self.ps, dphis=f["d_phi_s"] * self.delta)
         return out
 
     def _friction_factors(self, U):
@@ -267,17 +269,19 @@ class LineContact:
         return dict(A=f["area_fraction"], phif=f["phi_f"], phifs=f["phi_fs"], phifp=f["phi_fp"])
 
     # ------------------------------------------------------------------ residual and Jacobian
-    def _flux(self, P, U):
+    def _flux(self, P, U, deriv=True):
         """Face fluxes J (units of v delta / 2) of the finite-volume Reynolds equation and their parts."""
-        f = self._fac(U)
+        f = self._fac(U, deriv=deriv)
         dX = np.diff(self.X)
         Uf = 0.5 * (U[:-1] + U[1:])
-        ff = self._fac(Uf, faces=True)
+        ff = self._fac(Uf, faces=True, deriv=deriv)
         kf = Uf ** 3 * ff["phip"] / self.lam
-        dkf = (3 * Uf ** 2 * ff["phip"] + Uf ** 3 * ff["dphip"]) / self.lam
         # Couette flux (eq 5) with the table's own phi_s: the case B sign flip (eq 8) is already in the table
         C = U + self.S * f["phis"]
-        dC = 1 + self.S * f["dphis"]
+        dkf = dC = None
+        if deriv:
+            dkf = (3 * Uf ** 2 * ff["phip"] + Uf ** 3 * ff["dphip"]) / self.lam
+            dC = 1 + self.S * f["dphis"]
         dP = np.diff(P)
         # second-order upwind Couette flux (v > 0): C linearly extrapolated from the two upstream nodes to the
         # face (first order at the inlet face); stable where Poiseuille flow vanishes, unlike central fluxes
@@ -290,7 +294,7 @@ class LineContact:
         n = self.n
         P, U, U0 = z[:n], z[n:2 * n], z[2 * n]
         X, K = self.X, self.K
-        f, dX, dP, kf, dkf, C, dC, J = self._flux(P, U)
+        f, dX, dP, kf, dkf, C, dC, J = self._flux(P, U, deriv=jac)
         R = np.zeros(n)
         R[1:-1] = J[1:] - J[:-1]
         # Fischer-Burmeister on interior nodes; the Reynolds residual enters as a relative flux error
@@ -652,7 +656,7 @@ class LineContact:
         f = self._fac(U) | self._friction_factors(U)
         # mass conservation: where the film is pressurized, the Reynolds flux balance of each control
         # volume relative to the throughput (cavitated nodes carry a flux defect by design)
-        J = self._flux(P, U)[-1]
+        J = self._flux(P, U, deriv=False)[-1]
         Rv = np.diff(J)  # flux defect of the control volumes of nodes 1 .. n-2
         # pressurized: the pressure side of the complementarity is the larger (the smoothed Fischer-Burmeister
         # leaves P cR = fb_eps^2 / 2, so P is tiny but positive where cavitated)
