@@ -3,7 +3,9 @@
 Two scenes: the paper's Sec. 2.5 cylinder with smooth surfaces (soft EHL), and the same cylinder on
 Persson factors of the reference spectrum (mixed lubrication; the factors are built once, outside the
 timing).  Error reference: a 4x refined mesh on every 10th speed, in the same run.  Target (issue 6):
-<= 5 s on one core for the whole curve at <= 1e-3 error in mu.
+<= 5 s on one core for the whole curve at <= 1e-3 error in mu.  The last column is the run time over a floor
+measured in the same run: the same number of Newton iterations, each with one dense LU of the full
+(2n+1)^2 matrix (what a plain dense Newton pays for the linear algebra alone).
 """
 from __future__ import annotations
 
@@ -26,13 +28,28 @@ def _rough_factors():
     return persson_table(psd, E_r=CASE["E_r"], separations=np.geomspace(0.02, 8.0, 80) * psd.hrms)
 
 
+def _lu_floor(n, reps=20):
+    """Seconds of one dense LU of the full (2n+1)^2 Newton matrix, measured here: the floor a plain
+    dense-Newton solver pays per iteration (ours eliminates the pressures through the banded block)."""
+    import scipy.linalg as sla
+    from threadpoolctl import threadpool_limits
+
+    a = np.random.default_rng(0).standard_normal((2 * n + 1, 2 * n + 1)) + (2 * n + 1) * np.eye(2 * n + 1)
+    with threadpool_limits(1):
+        sla.lu_factor(a)
+        t = time.perf_counter()
+        for _ in range(reps):
+            sla.lu_factor(a)
+    return (time.perf_counter() - t) / reps
+
+
 def run(nodes=(151, 201, 301)):
     speeds = np.geomspace(1e-5, 1.0, 100)
     sub = speeds[::10]
     rows = []
     scenes = dict(smooth=dict(factors=None), rough=dict(factors=_rough_factors(), tau1=1e6))
     print(f"{'scene':>6} {'nodes':>6} {'100 speeds [s]':>15} {'Newton its':>10} {'max |mu/mu_ref - 1|':>20} "
-          f"{'ref nodes':>9}")
+          f"{'ref nodes':>9} {'/ dense-LU floor':>16}")
     for scene, kw in scenes.items():
         refs = {}
         for n in nodes:
@@ -45,11 +62,12 @@ def run(nodes=(151, 201, 301)):
             if nref not in refs:
                 refs[nref] = LineContact(**CASE, **kw, nodes=nref).stribeck(sub)["mu"]
             err = float(np.max(np.abs(tab["mu"][::10] / refs[nref] - 1)))
-            rows.append(dict(scene=scene, nodes=n, seconds=dt, iterations=int(tab["iterations"].sum()),
-                             mu_rel_err=err, ref_nodes=nref, balance_max=float(tab["balance"].max()),
+            its = int(tab["iterations"].sum())
+            floor = its * _lu_floor(n)  # the same iterations, each with one full dense LU and nothing else
+            rows.append(dict(scene=scene, nodes=n, seconds=dt, iterations=its, mu_rel_err=err, ref_nodes=nref,
+                             balance_max=float(tab["balance"].max()), dense_lu_floor_seconds=floor,
                              mass_balance_max=float(tab["mass_balance"].max())))
-            print(f"{scene:>6} {n:6d} {dt:15.2f} {int(tab['iterations'].sum()):10d} {err:20.2e} {nref:9d}",
-                  flush=True)
+            print(f"{scene:>6} {n:6d} {dt:15.2f} {its:10d} {err:20.2e} {nref:9d} {dt / floor:16.2f}", flush=True)
     print(f"-> {save('linecontact', rows)}")
     return rows
 
