@@ -137,7 +137,9 @@ class FactorTable:
     def interpolate(self, mean_gap, *, names=None, derivative=False) -> dict:
         """Factors at separations ``mean_gap`` (m) for the macroscale solver.
 
-        Inside the table: monotone cubic (PCHIP) in u_mean, log(p_cont) for the pressure.
+        Inside the table: monotone cubic (PCHIP) in u_mean, log(p_cont) for the pressure, and phi_s through
+        the Couette flux ratio 1 + h_rms phi_s / u_mean (so the mean Couette flux never changes sign between
+        rows and is exactly zero between sealed rows, case A).
         Above it: the large-separation asymptotes of THEORY.md, matched continuously
         (the table-minus-asymptote difference decays as (u_last/u)^4).  Below it:
         the last value is held, phi_s scales with u_mean (the Couette flux keeps its sign) and p_cont
@@ -246,7 +248,12 @@ class FactorTable:
                     cols[name] = ("log", None, (ly[0], 0.0, ly[0], 0.0))
                 continue
             if len(ut) > 1:
-                f = PchipInterpolator(ut, y)
+                # phi_s through the Couette flux ratio c = 1 + h_rms phi_s / u (exactly 0 in case A and 2 in case
+                # B where no fluid percolates): a monotone spline of c cannot leave [min c, max c] between rows,
+                # whereas one of phi_s itself swung the Couette flux u + h_rms phi_s negative between a
+                # percolating and a sealed row (measured: -2e-6 u in the sealed inlet of a rubber cylinder), a
+                # flux against the sliding with no pressure gradient to balance it, and Newton stagnated there
+                f = _CouetteSpline(ut, y, self.hrms) if name == "phi_s" else PchipInterpolator(ut, y)
                 dy_hi = float(f.derivative()(hi))
             else:
                 f, dy_hi = None, 0.0
@@ -298,6 +305,21 @@ class FactorTable:
             (errs if k.endswith("_err") else cols)[k[:-4] if k.endswith("_err") else k] = group[k][()]
         return cls(mean_gap=group["mean_gap"][()], hrms=float(group.attrs["hrms"]), columns=cols, errors=errs,
                    D=float(group.attrs["D"]), case=str(group.attrs["case"]), params=json.loads(group.attrs["params"]))
+
+
+class _CouetteSpline:
+    """phi_s(u) = (c(u) - 1) u / h_rms with c(u) = 1 + h_rms phi_s / u a monotone (PCHIP) spline over the rows."""
+
+    def __init__(self, u, phi_s, hrms):
+        self.hrms = float(hrms)
+        self.c = PchipInterpolator(u, 1.0 + self.hrms * np.asarray(phi_s) / u)
+
+    def __call__(self, u):
+        return (self.c(u) - 1.0) * u / self.hrms
+
+    def derivative(self):
+        dc = self.c.derivative()
+        return lambda u: (dc(u) * u + self.c(u) - 1.0) / self.hrms
 
 
 def _row(f, p_cont):

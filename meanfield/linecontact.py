@@ -154,7 +154,7 @@ class LineContact:
     inlet, outlet : domain ends in units of the length scale l.  A short inlet starves the film in the
     hydrodynamic regime: with inlet = 6 the rigid-isoviscous film is ~3 % below Martin's flooded value,
     with inlet = 24 it matches it to 0.1 % (mesh-extrapolated); soft, elastic-dominated contacts are
-    insensitive to it.  phi_p_min : conductance floor where the contact percolates (phi_p = 0).
+    insensitive to it.  phi_p_min : conductance floor added to phi_p (where the contact percolates, phi_p = 0).
     fb_eps : final smoothing of the cavitation complementarity.
     """
 
@@ -260,11 +260,13 @@ class LineContact:
         names = ("phi_p_xx",) if faces else ("p_cont", "phi_p_xx", "phi_s")
         f = self.factors.interpolate(u, names=names, derivative=deriv)
         # where the contact percolates phi_p = 0 and the fluid pressure would be undetermined: a floor
-        # of phi_p_min keeps the Reynolds operator regular (flow there is ~1e-6 of the smooth value)
-        phip = np.maximum(f["phi_p_xx"], self.phi_p_min)
+        # of phi_p_min keeps the Reynolds operator regular (flow there is ~1e-6 of the smooth value).  Added,
+        # not max(phi_p, floor): the table's spline reaches 0 with zero slope, so the sum stays C1 and the
+        # Jacobian has no kink where the percolation threshold crosses the contact
+        phip = f["phi_p_xx"] + self.phi_p_min
         out = dict(phip=phip)
         if deriv:
-            out["dphip"] = np.where(f["phi_p_xx"] > self.phi_p_min, f["d_phi_p_xx"] * self.delta, 0.0)
+            out["dphip"] = f["d_phi_p_xx"] * self.delta
         if not faces:
             out.update(pc=f["p_cont"] / self.ps, phis=f["phi_s"])
             if deriv:

@@ -126,3 +126,33 @@ def test_continuation_below_the_smallest_tabulated_gap():
     slope_out = (lp[1] - math.log(p[4])) / (lo * eps)
     assert slope_in == pytest.approx(slope_out, rel=1e-4)  # FD error O(eps * curvature)
     assert p[3] == pytest.approx(p[4], rel=1e-6)
+
+
+def test_couette_flux_keeps_its_sign_across_the_percolation_threshold():
+    # elastic loads past percolation: the sealed rows have zero mean Couette flux, phi_s = -u/h_rms exactly
+    psd = psd_for(1.0, hrms=1e-2)
+    tab = factor_table(psd, E_r=1.0, pressures=np.geomspace(0.01, 0.6, 8) * psd.rms_slope, shape=(128, 128),
+                       size=(1.0, 1.0), seed=3)
+    c_rows = 1 + tab.hrms * tab.phi_s / tab.mean_gap  # Couette flux / smooth Couette flux, per row
+    sealed = (tab.perc_x == 0)
+    assert sealed.sum() >= 2 and (~sealed).sum() >= 2  # the load path crosses the threshold
+    np.testing.assert_allclose(c_rows[sealed], 0.0, atol=1e-12)  # zero flux: phi_s = -u/h_rms
+    u = np.geomspace(tab.mean_gap.min(), tab.mean_gap.max(), 4001)
+    f = tab.interpolate(u, names=("phi_s",), derivative=True)
+    c = 1 + tab.hrms * f["phi_s"] / u
+    # a monotone spline of the ratio stays inside the rows' range: the flux never runs against the sliding,
+    # and it is exactly zero between sealed rows (round-off of the ratio's spline only)
+    assert c.min() >= -1e-12 and c.max() <= c_rows.max() + 1e-12
+    between = u <= np.sort(tab.mean_gap[sealed])[-1]
+    np.testing.assert_allclose(c[between], 0.0, atol=1e-12)
+    # the derivative is that of the same piecewise function (central difference, O(h^2) ~ 1e-7 relative)
+    h = 1e-5 * u[1:-1]
+    fd = (tab.interpolate(u[1:-1] + h, names=("phi_s",))["phi_s"]
+          - tab.interpolate(u[1:-1] - h, names=("phi_s",))["phi_s"]) / (2 * h)
+    np.testing.assert_allclose(f["d_phi_s"][1:-1], fd, rtol=1e-4, atol=1e-6 * np.abs(fd).max())
+    # the spline of phi_s itself (the previous interpolation) does swing negative here: the test can fail
+    from scipy.interpolate import PchipInterpolator
+
+    order = np.argsort(tab.mean_gap)
+    old = PchipInterpolator(tab.mean_gap[order], tab.phi_s[order])(u)
+    assert (1 + tab.hrms * old / u).min() < -1e-6
