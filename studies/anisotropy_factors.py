@@ -108,10 +108,12 @@ def plot_factors(store, path):
 # ----------------------------------------------------------------------------- Stribeck curves (Fig. 1)
 TAU_F = {0.1: 10e6, 1.0: 5e6, 10.0: 2.5e6}  # paper Fig. 1: shear stress in the real contact area, Pa
 CYLINDER = dict(radius=2.5e-3, load=200.0, E_r=E_R, eta=0.1)  # R, F_N/L (N/m), E = 5 MPa, nu = 0.5
-# Declared speed range.  Below ~3e-3 m/s these small-slope spectra percolate under the Hertz pressure,
-# the trapped fluid seals (phi_p = 0, zero Couette flux) and the line-contact Newton does not yet converge
-# there; the range is stated in the store and the figure rather than truncated silently.
-SPEEDS = (3e-3, 1.0, 15)
+# Declared speed range.  Below ~5e-4 m/s the Hertz pressure pushes the contact gap of these small-slope
+# spectra past the tables' percolation threshold: the trapped fluid seals (phi_p = 0, zero Couette flux) and
+# the line-contact Newton does not converge there yet (open); the range is stated in the store and the
+# figure rather than truncated silently.  (Down to 1e-3 m/s since the Couette flux ratio is interpolated
+# monotonically between the rows; before, 3e-3.)
+SPEEDS = (1e-3, 1.0, 17)
 
 
 def run_stribeck(out_dir, store, *, speeds=SPEEDS, nodes=201, log=print):

@@ -169,3 +169,25 @@ def test_case_b_uses_the_tables_own_shear_flow_factor():
     assert b["h_min"][0] > 1.1 * a["h_min"][0]  # measured +20 % at 8 mm/s (u ~ 0.6 h_rms)
     assert b["fluid_load_fraction"][0] > a["fluid_load_fraction"][0]
     assert b["h_min"][1] == pytest.approx(a["h_min"][1], rel=1e-2)  # measured 0.5 %: phi_s ~ 3D h_rms/u at 3 m/s
+
+
+def test_mixed_regime_converges_where_the_contact_gap_nears_percolation():
+    # the main job's gamma = 1 table on 128^2: its last three rows are sealed (phi_p = 0, zero Couette flux).
+    # At 1e-3 m/s the Hertz zone sits just above the threshold (u ~ 0.2 h_rms); with phi_s splined directly the
+    # interpolated Couette flux ran backwards between the rows and Newton stagnated (residual 1.5e-3 after
+    # 165 iterations, measured); with the Couette ratio splined it converges (59 iterations from the generic
+    # start, flux defect 2e-14)
+    from homog import SelfAffinePSD
+    from homog.factors import factor_table
+
+    psd = SelfAffinePSD(q0=2e3, qr=8e3, q1=1.28e5, hurst=0.8, hrms=1e-6)
+    L = 2 * math.pi / psd.q0
+    tab = factor_table(psd, E_r=6.67e6, pressures=np.geomspace(3e2, 1.2e5, 10), shape=(128, 128), size=(L, L),
+                       seed=7, truncate=True)
+    assert np.any(tab.perc_x == 0)
+    lc = LineContact(radius=R, load=200.0, E_r=6.67e6, eta=ETA, tau1=5e6, factors=tab, nodes=201)
+    r = lc.solve(1e-3)
+    assert r.balance < 1e-8 and r.info["mass_balance"] < 1e-8  # eq 31 to round-off; the Reynolds tolerance
+    assert r.h_min < 0.5 * psd.hrms  # the regime in question: the film is a fraction of h_rms
+    f = tab.interpolate(r.gap, names=("phi_s",))
+    assert np.all(r.gap + tab.hrms * f["phi_s"] >= 0)  # the mean Couette flux never runs against the sliding
