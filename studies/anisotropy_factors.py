@@ -27,13 +27,19 @@ TRIPP = (0.1, 1.0, 10.0)
 E_R = 6.67e6  # Pa, the paper's reduced modulus (Sec. 2.4)
 
 
+# loads inserted where the fluid stops percolating along x: the low-speed end of the Stribeck curves sits at that
+# threshold (measured on the gamma = 1 table at 128^2: mu at 1e-3 m/s 9 % off the 80-load table with the 10 loads
+# alone, 0.3 % with 8 more there)
+REFINE = 8
+
+
 def psd_for(gamma):
     return SelfAffinePSD(q0=2e3, qr=8e3, q1=1.28e5, hurst=0.8, hrms=1e-6, tripp=gamma)
 
 
 def run_task(out_dir, gamma, *, n=192, realizations=1, log=print):
     """One Tripp number: a factor table over 10 nominal pressures; reused if its task file exists."""
-    path = Path(out_dir) / "tasks" / f"gamma_{gamma:g}_n{n}.h5"
+    path = Path(out_dir) / "tasks" / f"gamma_{gamma:g}_n{n}_refine{REFINE}.h5"
     if path.exists():
         log(f"gamma = {gamma:g}: reusing {path}")
         return path
@@ -41,7 +47,8 @@ def run_task(out_dir, gamma, *, n=192, realizations=1, log=print):
     psd = psd_for(gamma)
     L = 2 * math.pi / psd.q0
     tab = factor_table(psd, E_r=E_R, pressures=np.geomspace(3e2, 1.2e5, 10), shape=(n, n), size=(L, L),
-                       realizations=realizations, seed=7, truncate=True)  # explicit; recorded in params
+                       realizations=realizations, seed=7, truncate=True,  # explicit; recorded in params
+                       refine_percolation=REFINE)
     with atomic_h5(path) as f:
         f.attrs["gamma"] = gamma
         tab.to_hdf5(f.create_group("factors"))

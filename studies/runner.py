@@ -149,7 +149,10 @@ def plan(scene: Scene, out) -> Plan:
                 payload = dict(kind="numerical", psd=psd.parameters(), q1=q1, E_r=scene.E_r, n=n, L=L,
                                loads=loads, seed=scene.seed + r, case=f.case, gap_cutoff=f.gap_cutoff,
                                directions=directions, contact_tol=contact_tol_for(f.accuracy))
-                cost = _SECONDS_PER_LOAD_256 * len(loads) * (n / 256) ** 2 * math.log(n) / math.log(256)
+                if f.refine_percolation:  # every realization refines where the first one stops percolating
+                    payload.update(refine_percolation=f.refine_percolation, refine_seed=scene.seed)
+                cost = (_SECONDS_PER_LOAD_256 * (len(loads) + f.refine_percolation) * (n / 256) ** 2 * math.log(n)
+                        / math.log(256))
                 t = Task(id=f"numerical/{v}/r{r}", kind="numerical", variant=v, payload=payload, cost=cost,
                          path=Path())
                 t.path = _task_path(tdir, t)
@@ -218,7 +221,11 @@ def _stribeck_task(scene, v, tasks, *, psd, q1) -> Task:
         payload["accuracy"] = s.accuracy
         del payload["nodes"]
     if s.factors == "numerical":
-        payload["needs"] = [t.id for t in tasks if t.kind == "numerical" and t.variant == v]
+        needs = [t for t in tasks if t.kind == "numerical" and t.variant == v]
+        payload["needs"] = [t.id for t in needs]
+        # the tables' content hashes too: a curve is reused only if the tables it was computed from are the ones
+        # it would read now (with the ids alone, changed [factors] settings reused a stale curve on resume)
+        payload["tables"] = [t.key for t in needs]
     return Task(id=f"stribeck/{v}", kind="stribeck", variant=v, payload=payload,
                 cost=s.speeds.n * (0.7 * s.nodes / 201 if s.accuracy is None else 0.1), path=Path())
 
@@ -343,7 +350,9 @@ def execute(payload: dict, path: str, needs: dict | None = None) -> str:
                                * psd.rms_slope, shape=(payload["n"], payload["n"]), size=(payload["L"],) * 2,
                                seed=payload["seed"], case=payload["case"], gap_cutoff=payload["gap_cutoff"] * psd.hrms,
                                truncate=True, directions=tuple(payload["directions"]),
-                               contact_tol=payload.get("contact_tol"))
+                               contact_tol=payload.get("contact_tol"),
+                               refine_percolation=payload.get("refine_percolation", 0),
+                               refine_seed=payload.get("refine_seed"))
             tab.to_hdf5(f.create_group("factors"))
         elif kind == "analytic":
             tab = persson_table(psd, E_r=payload["E_r"], separations=np.array(payload["u_over_h"]) * psd.hrms,

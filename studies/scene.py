@@ -30,6 +30,7 @@ Example (``studies/scenes/flow_factors.toml`` has the full set)::
     separations = { min = 0.05, max = 4.0, n = 40 }  # analytic: u / h_rms
     realizations = 2           # or "auto": as many as the sampling error needs (2 .. max_realizations)
     accuracy = 0.05            # target -> grid points per wavelength, contact tolerance, sampling error
+    refine_percolation = 0     # extra loads where the fluid stops percolating along x (for Stribeck curves)
 
     [stribeck]                 # optional
     factors = "analytic"
@@ -126,6 +127,7 @@ class FactorsSpec:
     case: str = "A"
     gap_cutoff: float = 1e-3  # relative to h_rms
     shear: str = "paper"
+    refine_percolation: int = 0  # extra loads where the fluid stops percolating along x (homog.factor_table)
 
 
 @dataclass(frozen=True)
@@ -256,7 +258,9 @@ def _factors(where, f, default_sources) -> FactorsSpec:
         case=case,
         gap_cutoff=float(_num(w, "gap_cutoff", f.get("gap_cutoff", d.gap_cutoff), lo=0.0, hi=0.5,
                               lo_open=True)),
-        shear=shear)
+        shear=shear,
+        refine_percolation=int(_num(w, "refine_percolation", f.get("refine_percolation", d.refine_percolation),
+                                    lo=0, hi=64, integer=True)))
 
 
 def _stribeck(where, s, factors, variants) -> StribeckSpec:

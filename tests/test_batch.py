@@ -225,6 +225,14 @@ def test_stribeck_on_numerical_factors_reuses_the_tables(tmp_path):
     p2 = plan(sc2, tmp_path / "out")
     assert all(t.done for t in p2.tasks if t.kind != "stribeck")
     assert not any(t.done for t in p2.tasks if t.kind == "stribeck")
+    # the other way round: other tables (here: refined loads) under the same task ids are new inputs of the
+    # curves, which are then recomputed, not reused stale
+    sc3 = load_scene(write_scene(tmp_path, text.replace("max_grid = 64", "max_grid = 64\nrefine_percolation = 2"),
+                                 "s3.toml"))
+    p3 = plan(sc3, tmp_path / "out")
+    assert not any(t.done for t in p3.tasks if t.kind in ("numerical", "stribeck"))
+    assert all(t.done for t in p3.tasks if t.kind == "analytic")  # untouched by the refinement
+    assert {t.id for t in p3.tasks if t.kind == "stribeck"} == {t.id for t in st}
 
 
 def test_far_field_loads_are_left_to_the_asymptotes(tmp_path):

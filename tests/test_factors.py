@@ -156,3 +156,31 @@ def test_couette_flux_keeps_its_sign_across_the_percolation_threshold():
     order = np.argsort(tab.mean_gap)
     old = PchipInterpolator(tab.mean_gap[order], tab.phi_s[order])(u)
     assert (1 + tab.hrms * old / u).min() < -1e-6
+
+
+def test_refined_loads_bracket_the_percolation_threshold():
+    psd = psd_for(1.0, hrms=1e-2)
+    p = np.geomspace(0.01, 0.6, 6) * psd.rms_slope
+    kw = dict(E_r=1.0, shape=(96, 96), size=(1.0, 1.0), seed=3)
+    base = factor_table(psd, pressures=p, **kw)
+    i = int(np.nonzero((base.perc_x[:-1] > 0) & (base.perc_x[1:] == 0))[0][0])
+    tab = factor_table(psd, pressures=p, refine_percolation=3, realizations=2, **kw)
+    xs = np.array(tab.params["inputs"])
+    extra = xs[(xs > p[i]) & (xs < p[i + 1])]
+    assert len(xs) == 9 and extra.size == 3  # all three inserted between the bracketing loads
+    np.testing.assert_allclose(extra, np.geomspace(p[i], p[i + 1], 5)[1:-1], rtol=1e-12)
+    np.testing.assert_allclose(tab.p_cont, xs, rtol=1e-12)  # rows in load order for every realization
+    assert np.all(np.diff(tab.mean_gap) < 0)
+    # the base rows are the unrefined table's: the warm starts differ, the converged contact does not (contact
+    # tolerance 1e-10 h_rms; the factors move ~40x the tolerance, measured)
+    one = factor_table(psd, pressures=p, refine_percolation=3, **kw)
+    base_rows = np.isin(xs, p)
+    np.testing.assert_allclose(one.phi_p_xx[base_rows], base.phi_p_xx, rtol=1e-6, atol=1e-9)
+    np.testing.assert_allclose(one.mean_gap[base_rows], base.mean_gap, rtol=1e-8)
+    # separate realization tasks (other seeds) with the same refine_seed share the rows
+    other = factor_table(psd, pressures=p, refine_percolation=3, refine_seed=3, **dict(kw, seed=4))
+    assert other.params["inputs"] == tab.params["inputs"] and other.params["refine_seed"] == 3
+    with pytest.raises(ValueError, match="refine_percolation"):
+        factor_table(psd, pressures=p, refine_percolation=-1, **kw)
+    with pytest.raises(ValueError, match="refine_percolation"):
+        factor_table(psd, separations=[1.0], rigid=True, refine_percolation=2, shape=(32, 32), size=(1.0, 1.0))
