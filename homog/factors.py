@@ -372,6 +372,9 @@ def factor_table(psd: SelfAffinePSD, *, E_r=None, pressures=None, separations=No
     refine = V.integer("refine_percolation", refine_percolation, lo=0, hi=64)
     if refine and rigid:
         raise ValueError("refine_percolation needs elastic mode (pressures); rigid=True has separations")
+    if refine and any(b <= a for a, b in zip(xs, xs[1:])):
+        raise ValueError("refine_percolation needs strictly increasing pressures (a load path), got "
+                         f"{[float(x) for x in xs]!r}")
     t0 = time.perf_counter()
     if refine:
         pilot = generate_surface(psd, shape, size, seed=seed if refine_seed is None else int(refine_seed),

@@ -184,3 +184,5 @@ def test_refined_loads_bracket_the_percolation_threshold():
         factor_table(psd, pressures=p, refine_percolation=-1, **kw)
     with pytest.raises(ValueError, match="refine_percolation"):
         factor_table(psd, separations=[1.0], rigid=True, refine_percolation=2, shape=(32, 32), size=(1.0, 1.0))
+    with pytest.raises(ValueError, match="increasing"):
+        factor_table(psd, pressures=p[::-1], refine_percolation=2, **kw)
