@@ -219,3 +219,34 @@ def test_one_or_few_contact_cells(seed):
         r = solve_contact(s, E_r=1.0, pressure=p)
         assert r.success and 1 <= r.area_fraction * 1600 <= 6 and r.residual <= 1e-10
         assert r.mean_pressure == pytest.approx(p, rel=1e-12)
+
+
+@pytest.mark.parametrize("control", ["pressure", "separation"])
+def test_preconditioned_cg_converges_to_the_same_contact(rough, control):
+    # the preconditioner changes the path, not the fixed point: same active set, fields to ~tol / (dp/du)
+    P = 0.15 * rough.psd.rms_slope  # heavy load (A/A0 ~ 0.4), where plain CG needs the most iterations
+    plain = ContactSolver(rough.heights, rough.size, E_r=1.0, precondition=False)
+    pre = ContactSolver(rough.heights, rough.size, E_r=1.0)
+    assert pre.precondition  # the default
+    ref = plain.solve(pressure=P)
+    kw = dict(pressure=P) if control == "pressure" else dict(separation=ref.mean_gap)
+    a, b = plain.solve(**kw), pre.solve(**kw)
+    assert np.array_equal(a.contact, b.contact)
+    assert b.mean_gap == pytest.approx(a.mean_gap, rel=1e-8) and b.mean_pressure == pytest.approx(a.mean_pressure,
+                                                                                                 rel=1e-6)
+    np.testing.assert_allclose(b.pressure, a.pressure, atol=1e-6 * a.pressure.max())
+    with pytest.raises(ValueError, match="precondition"):
+        ContactSolver(rough.heights, rough.size, E_r=1.0, precondition="yes")
+
+
+def test_preconditioned_cg_near_complete_contact_falls_back_and_converges(rough):
+    # at 0.95 of the complete-contact load one cell stays open; under the preconditioned step it toggled between
+    # clipped and overlapping (residual stuck at 6e-4, measured); the solve then goes on without the
+    # preconditioner and must reach the same contact as plain PK
+    plain = ContactSolver(rough.heights, rough.size, E_r=1.0, precondition=False)
+    pre = ContactSolver(rough.heights, rough.size, E_r=1.0)
+    P = 0.95 * -plain.full_contact_pressure(0.0).min()
+    a, b = plain.solve(pressure=P), pre.solve(pressure=P)
+    assert 0 < (~a.contact).sum() < 10  # a few open cells: the corner in question
+    assert np.array_equal(a.contact, b.contact) and b.residual <= pre.tol
+    np.testing.assert_allclose(b.pressure, a.pressure, atol=1e-6 * a.pressure.max())
