@@ -99,6 +99,13 @@ def run(sizes=None):
         row = dict(n=n, ours_s=t_ours, iterations=r.iterations, fft_pairs=r.fft_pairs,
                    ms_per_it=1e3 * t_ours / r.iterations, pair_ms=1e3 * floor,
                    it_over_pair=t_ours / r.iterations / floor, area=r.area_fraction, mean_gap=r.mean_gap)
+        # the same solver without its preconditioner (plain Polonsky-Keer), same run: what the preconditioner buys
+        plain = ContactSolver(s.heights, s.size, E_r=1.0, tol=TOL, precondition=False)
+        t_plain, rp = best_of(lambda: plain.solve(pressure=P), 1)
+        row.update(plain_s=t_plain, plain_iterations=rp.iterations, plain_over_ours=t_plain / t_ours,
+                   plain_it_over_pair=t_plain / rp.iterations / floor)
+        print(f"      plain PK: {t_plain:.2f} s, {rp.iterations} it ({row['plain_it_over_pair']:.2f} pairs/it), "
+              f"plain/ours = {t_plain / t_ours:.2f}", flush=True)
         if have_tamaas:
             t_tm, a_tm, u_tm = tamaas_solve(s, P, TOL)
             row.update(tamaas_s=t_tm, ratio=t_ours / t_tm, dA=abs(a_tm / r.area_fraction - 1),
@@ -136,8 +143,11 @@ def run(sizes=None):
     t_warm, _ = best_of(warm, 1)
     t_cold, _ = best_of(cold, 1)
     print(f"load path, 20 steps at {n}^2: warm {t_warm:.2f} s, cold {t_cold:.2f} s, cold/warm = {t_cold / t_warm:.2f}")
+    solver = ContactSolver(s.heights, s.size, E_r=1.0, tol=TOL, precondition=False)
+    t_warm_plain, _ = best_of(warm, 1)
+    print(f"    the same warm path with plain PK: {t_warm_plain:.2f} s, plain/ours = {t_warm_plain / t_warm:.2f}")
     tol_rows = tolerance_sweep(n, have_tamaas=have_tamaas, have_cm=have_cm)
-    path = save("contact", dict(sizes=rows, load_path=dict(n=n, warm_s=t_warm, cold_s=t_cold,
+    path = save("contact", dict(sizes=rows, load_path=dict(n=n, warm_s=t_warm, cold_s=t_cold, warm_plain_s=t_warm_plain,
                                                            speedup=t_cold / t_warm), tolerance=tol_rows))
     print(f"-> {path}")
     return rows
