@@ -201,8 +201,8 @@ def _step_sums(r, g, t, p, ds):
 
 
 @numba.njit(cache=True)
-def _update(p, u, t, r, g, ds, sigma, tau, tau_ol):
-    """p <- sigma p - tau t on Ic (clipped at 0), p <- -tau_ol (g - ds) on the zero-pressure overlap set;
+def _update(p, u, t, r, g, ds, sigma, tau):
+    """p <- sigma p - tau t on Ic (clipped at 0), p <- -tau (g - ds) on the zero-pressure overlap set;
     u <- sigma u - tau r (the linear part of the displacement update).
 
     Returns (|c|_1, n_overlap, sum p) with c the projection's departure from the linear step."""
@@ -221,7 +221,7 @@ def _update(p, u, t, r, g, ds, sigma, tau, tau_ol):
         else:
             gi = g[i] - ds
             if gi < 0.0:
-                pi = -tau_ol * gi
+                pi = -tau * gi
                 p[i] = pi
                 corr += pi
                 nol += 1
@@ -428,14 +428,11 @@ class ContactSolver:
             else:
                 raise NoConvergence("contact CG broke down (non-positive curvature)", residual=res,
                                     iterations=it, history=history)
-            # the overlap rule needs a stiffness (pressure per gap): the plain CG's step is one; the preconditioned
-            # direction is a pressure already and its step dimensionless, so the cells' own stiffness
-            # 1 / max|K delta| is used there (with tau, near-complete contact stalled at 4e-4: measured)
-            tau_ol = tau
-            corr, nol, total = _update(pf, uf, tf, rf, gf, ds, sigma, tau, tau_ol)
+            corr, nol, total = _update(pf, uf, tf, rf, gf, ds, sigma, tau)
             shift += ds
-            # plain PK restarts when cells join the contact set; the preconditioned operator P_Ic M P_Ic also
-            # changes when cells leave it, so conjugacy is kept only while the set is unchanged
+            # conjugacy restarts when cells join the contact set (PK), preconditioned or not: restarting also when
+            # cells leave it (tried with a cell-stiffness overlap rule) made preconditioned load paths slower than
+            # plain PK, 0.44-0.85x its speed on 128^2-1024^2 (measured)
             beta_on = nol == 0
             if load:
                 if total <= 0.0:
