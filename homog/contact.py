@@ -22,7 +22,9 @@ set, either at prescribed mean pressure (load control) or prescribed mean gap
     residual = max( rms(u on contact cells), max(-u off contact) ) / h_rms
 
 (the complementarity violation as a fraction of the roughness).  Each
-iteration costs one FFT pair for the search direction; the displacement is
+iteration costs one FFT pair for the search direction (and one for the
+preconditioner, the inverse operator E_r |q| / 2 on the contact set, which
+cuts the iterations 2-7x: ``ContactSolver`` documents it); the displacement is
 updated linearly when the projection did not act and recomputed exactly
 otherwise (and always before convergence is accepted), so no drift is possible.
 """
