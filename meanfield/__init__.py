@@ -8,11 +8,12 @@ Imports flow one way: ``studies -> meanfield -> homog``.
 ``linecontact``  macroscale mixed-lubrication line contact (Reynolds + elasticity + asperity contact)
 ``adaptive``     Stribeck curves to a requested error in mu (per-speed mesh ladders, Richardson, estimates)
 """
-from .linecontact import LineContact, LineContactResult, hertz_line
+from .linecontact import LineContact, LineContactResult, SealedTransition, hertz_line
 from .adaptive import AccuracyNotReached, adaptive_stribeck
 from .flowfactors import PerssonFactors, effective_medium, persson_table
 from .gaps import GapDistribution, GapModel
 from .persson import PerssonContact
 
 __all__ = ["PerssonContact", "GapModel", "GapDistribution", "PerssonFactors", "effective_medium", "persson_table",
-           "LineContact", "LineContactResult", "hertz_line", "adaptive_stribeck", "AccuracyNotReached"]
+           "LineContact", "LineContactResult", "SealedTransition", "hertz_line", "adaptive_stribeck",
+           "AccuracyNotReached"]

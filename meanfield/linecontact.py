@@ -30,7 +30,22 @@ from threadpoolctl import threadpool_limits
 from homog import _validate as V
 from homog.errors import NoConvergence
 
-__all__ = ["LineContact", "LineContactResult", "hertz_line", "stribeck_table"]
+__all__ = ["LineContact", "LineContactResult", "SealedTransition", "hertz_line", "stribeck_table"]
+
+
+class SealedTransition(NoConvergence):
+    """Newton failed where the film has reached the factor table's percolation threshold.
+
+    There the fluid stops percolating along the sliding direction (phi_p = 0, zero Couette flux in case A), a
+    lubricated contact holds its gap at the threshold, and below some speed the steady states are not unique
+    (measured on the main job's gamma = 1 table at 3.3e-4 m/s: mu = 8.5 and 14.7 both converge; README).  A
+    :class:`homog.NoConvergence` with ``speed`` (m/s), ``gap_min`` (m, of the last iterate) and ``threshold``
+    (m, the smallest tabulated separation at which the fluid still percolates).
+    """
+
+    def __init__(self, message, *, residual, iterations, history=(), speed, gap_min, threshold):
+        self.speed, self.gap_min, self.threshold = float(speed), float(gap_min), float(threshold)
+        super().__init__(message, residual=residual, iterations=iterations, history=history)
 
 
 def stribeck_table(results, speeds) -> dict:
@@ -465,6 +480,7 @@ class LineContact:
           node by node) and end in quadratic convergence; they are not failures."""
         n = self.n
         hist = []
+        self._failed_state = None
         weak = np.ones_like(self._D)
         z_start = z.copy()
         it = 0
@@ -526,6 +542,7 @@ class LineContact:
                         break
                     t *= 0.5
                 z = zt
+        self._failed_state = z.copy()  # for the diagnosis of the error (``_diagnose``)
         if it >= max_iter:
             raise NoConvergence("line-contact Newton did not converge", residual=hist[-1], iterations=it,
                                 history=hist)
@@ -540,9 +557,12 @@ class LineContact:
         residual).  Without it, a failed start from the generic initial state falls back to continuation
         from a nearby speed (see ``_anchor``); NoConvergence is raised only when that fails too."""
         v = V.positive("speed", speed)
-        if initial is None:
-            return self._anchor(v, tol=tol)
-        return self._solve_once(v, initial=initial, tol=tol)
+        try:
+            if initial is None:
+                return self._anchor(v, tol=tol)
+            return self._solve_once(v, initial=initial, tol=tol)
+        except NoConvergence as e:
+            raise self._diagnose(e, v) from e
 
     def _solve_once(self, v, *, initial=None, tol=1e-8) -> LineContactResult:
         self._speed = v
@@ -617,12 +637,39 @@ class LineContact:
                     try:
                         r = self.solve(sp[k], initial=(prev, prev2))
                     except NoConvergence:
-                        r = self._continue(prev, sp[k])
+                        try:
+                            r = self._continue(prev, sp[k])
+                        except NoConvergence as e:
+                            raise self._diagnose(e, sp[k]) from e
                     results[k], prev2, prev = r, prev, r
                     bar.update()
         finally:
             bar.close()
         return stribeck_table(results, sp)
+
+    def _diagnose(self, err, v):
+        """``err`` as a :class:`SealedTransition` when the last Newton iterate's film is at or below the factor
+        table's percolation threshold (the smallest percolating row's separation); else ``err`` itself."""
+        if isinstance(err, SealedTransition) or self.factors is None:
+            return err
+        try:
+            perc = np.asarray(self.factors.columns["perc_x"], dtype=float)
+            gaps = np.asarray(self.factors.mean_gap, dtype=float)
+        except (AttributeError, KeyError, TypeError):
+            return err
+        z = getattr(self, "_failed_state", None)
+        if z is None or not np.any(perc == 0) or not np.any(perc > 0):
+            return err
+        threshold = float(gaps[perc > 0].min())
+        gap_min = float(z[self.n:2 * self.n].min() * self.delta)
+        if gap_min > threshold:
+            return err
+        return SealedTransition(
+            f"{str(err).split(' (residual')[0]} at {v:.4g} m/s: the film ({gap_min:.3g} m) has reached the factor "
+            f"table's percolation threshold ({threshold:.3g} m), where the fluid seals and steady states need not "
+            f"be unique",
+            residual=err.residual, iterations=err.iterations, history=err.history, speed=v, gap_min=gap_min,
+            threshold=threshold)
 
     def _anchor(self, v, tol=1e-8):
         """A solution at speed v from the generic initial state; where that fails, from a cold solution at a

@@ -191,3 +191,28 @@ def test_mixed_regime_converges_where_the_contact_gap_nears_percolation():
     assert r.h_min < 0.5 * psd.hrms  # the regime in question: the film is a fraction of h_rms
     f = tab.interpolate(r.gap, names=("phi_s",))
     assert np.all(r.gap + tab.hrms * f["phi_s"] >= 0)  # the mean Couette flux never runs against the sliding
+
+
+@pytest.mark.slow
+def test_the_sealed_transition_raises_a_typed_error():
+    # the main job's gamma = 1 table (192^2, 10 loads): continuation down in speed follows the film to the
+    # percolation threshold and fails there (measured: at 3.6e-4 m/s, film 2e-8 m against the threshold 3.8e-7 m)
+    from homog import NoConvergence
+    from homog.factors import factor_table
+    from meanfield import SealedTransition
+    from studies.anisotropy_factors import CYLINDER, psd_for
+
+    psd = psd_for(1.0)
+    L = 2 * math.pi / psd.q0
+    tab = factor_table(psd, E_r=CYLINDER["E_r"], pressures=np.geomspace(3e2, 1.2e5, 10), shape=(192, 192),
+                       size=(L, L), seed=7, truncate=True)
+    lc = LineContact(**CYLINDER, tau1=5e6, factors=tab, nodes=201)
+    with pytest.raises(SealedTransition) as e:
+        lc.stribeck(np.geomspace(2.5e-4, 3e-3, 8))
+    assert isinstance(e.value, NoConvergence) and e.value.residual > 0 and e.value.iterations > 0
+    assert e.value.gap_min <= e.value.threshold == pytest.approx(tab.mean_gap[tab.perc_x > 0].min())
+    assert 2.5e-4 <= e.value.speed < 3e-3 and "percolation threshold" in str(e.value)
+    # a failure elsewhere keeps its plain type: far above the threshold nothing is diagnosed
+    lc._failed_state = np.concatenate([np.zeros(lc.n), np.full(lc.n, 10 * e.value.threshold / lc.delta), [0.0]])
+    plain = NoConvergence("x", residual=1.0, iterations=1)
+    assert lc._diagnose(plain, 1e-3) is plain
