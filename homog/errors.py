@@ -29,6 +29,7 @@ class NoConvergence(RuntimeError):
         self.residual = float(residual)
         self.iterations = int(iterations)
         self.history = np.asarray(history, dtype=float)
+        self.message = str(message)  # without the residual suffix, for errors that add their own context
         super().__init__(f"{message} (residual {self.residual:.3e} after {self.iterations} iterations)")
 
 

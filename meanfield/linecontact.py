@@ -665,7 +665,7 @@ class LineContact:
         if gap_min > threshold:
             return err
         return SealedTransition(
-            f"{str(err).split(' (residual')[0]} at {v:.4g} m/s: the film ({gap_min:.3g} m) has reached the factor "
+            f"{err.message} at {v:.4g} m/s: the film ({gap_min:.3g} m) has reached the factor "
             f"table's percolation threshold ({threshold:.3g} m), where the fluid seals and steady states need not "
             f"be unique",
             residual=err.residual, iterations=err.iterations, history=err.history, speed=v, gap_min=gap_min,
