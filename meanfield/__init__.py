@@ -6,6 +6,7 @@ Imports flow one way: ``studies -> meanfield -> homog``.
 ``gaps``         the distribution of interfacial separations P(u), <1/u>
 ``flowfactors``  analytic flow / shear-stress factors (effective medium, eqs 15, 19, 20): persson_table
 ``linecontact``  macroscale mixed-lubrication line contact (Reynolds + elasticity + asperity contact)
+``ehl``          smooth-contact references: Moes groups, Martin, the exact soft-EHL inlet asymptote
 ``adaptive``     Stribeck curves to a requested error in mu (per-speed mesh ladders, Richardson, estimates)
 """
 from .linecontact import LineContact, LineContactResult, SealedTransition, hertz_line

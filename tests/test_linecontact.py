@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from homog import NoConvergence
+from meanfield.ehl import soft_ehl_central_film, soft_ehl_inlet
 from meanfield.linecontact import LineContact, _log_kernel, hertz_line
 
 R, W, ETA, E_SOFT = 2.5e-3, 100.0, 0.1, 6.67e6  # the paper's theory case (Sec. 2.5)
@@ -58,19 +59,37 @@ def test_low_speed_soft_contact_is_hertz():
     assert r.fluid_load_fraction == pytest.approx(1.0, abs=1e-9)  # smooth: the fluid carries everything
 
 
-def test_soft_ehl_film_follows_the_isoviscous_elastic_scaling():
-    # Moes units: H = (h/R)(2U)^-1/2, M = W (2U)^-1/2; isoviscous-elastic asymptote H_c = C M^-1/5.
-    # Measured C (central) = 2.56 / 2.53 / 2.55 at M = 1732 / 548 / 55 on 201-801 nodes; the constant
-    # must not drift with M in the elastic regime (a 3 % band covers the mesh spread)
-    lc = LineContact(radius=R, load=W, E_r=E_SOFT, eta=ETA, nodes=301)
-    Cs = []
-    for v in (1e-6, 1e-5, 1e-4):
-        U = ETA * v / 2 / (2 * E_SOFT * R)
-        M = W / (2 * E_SOFT * R) / math.sqrt(2 * U)
+def test_soft_ehl_film_reaches_the_exact_inlet_asymptote():
+    # the M -> infinity limit from the universal inlet problem (meanfield.ehl, solved independently of
+    # LineContact): C = 2.4905 on this domain, 2.4896 domain-converged (THEORY.md's "~2.6" is Moes' fit 2.621,
+    # 5.3 % above it). LineContact approaches it from above: measured +0.6 / +0.26 / +0.02 % at M = 173 / 548 /
+    # 1732 on 1601 nodes, and the 801-node mesh is 0.1-0.2 % below 1601 nodes; 0.5 % covers both
+    inlet = soft_ehl_inlet(nodes=1600, left=300.0, right=3e4)
+    assert 2.488 < inlet.C < 2.492
+    lc = LineContact(radius=R, load=W, E_r=E_SOFT, eta=ETA, nodes=801)
+    for v in (1e-5, 1e-6):
         r = lc.solve(v)
-        Cs.append(r.h_central / R / math.sqrt(2 * U) * M ** 0.2)
-    assert max(Cs) / min(Cs) < 1.03
-    assert 2.4 < np.mean(Cs) < 2.7  # literature ~2.6 (THEORY.md, to verify); ours is stated in the note
+        h_inf = soft_ehl_central_film(load=W, radius=R, E_r=E_SOFT, eta=ETA, speed=v, inlet=inlet)
+        assert r.h_central / h_inf == pytest.approx(1.0, abs=5e-3)
+        assert 0.79 < r.h_min / r.h_central < 0.80  # measured 0.795-0.797 at M = 173-5476
+
+
+def test_inlet_hilbert_matrix_is_second_order():
+    # (1/pi) PV int Re[(s+i)^-3/2] / (s - x) ds = -Im[(x+i)^-3/2] exactly (boundary values of a function
+    # analytic in the upper half plane, decaying like the remainder the inlet solver transforms); the
+    # piecewise-linear quadrature converges at order 2 (truncation at |s| = 1e5: ~1e-7, below the
+    # discretization error of these meshes)
+    from meanfield.ehl import _hilbert_matrix
+
+    errs = []
+    for n in (201, 401, 801):
+        t = np.sinh(np.linspace(-math.asinh(1e5), math.asinh(1e5), n))
+        f = ((t + 1j) ** -1.5).real
+        exact = -((t + 1j) ** -1.5).imag
+        mid = np.abs(t) < 5
+        errs.append(np.abs(_hilbert_matrix(t) @ f - exact)[mid].max())
+    order = math.log2(errs[0] / errs[1]), math.log2(errs[1] / errs[2])
+    assert all(1.7 < o < 2.3 for o in order), (errs, order)
 
 
 def test_stribeck_smooth_sweep_never_breaks_down():
