@@ -50,10 +50,18 @@ def run(sizes=None):
         t = time.perf_counter()
         f = cell_factors(gap, (1.0, 1.0), hrms=psd.hrms, gap_cutoff=0.0)
         total = time.perf_counter() - t
+        alt = None
+        if f.solver == "cholmod":  # the same gap through cholespy's CHOLMOD (reference BLAS), same run
+            t = time.perf_counter()
+            g = cell_factors(gap, (1.0, 1.0), hrms=psd.hrms, gap_cutoff=0.0, solver="cholesky")
+            alt = dict(total_s=time.perf_counter() - t, setup_s=g.timings["setup"],
+                       phi_p_rel_diff=abs(g.phi_p[0, 0] / f.phi_p[0, 0] - 1) if f.phi_p[0, 0] else 0.0)
         recip = abs(f.phi_s - f.mean_gap / f.hrms * (f.phi_fp - 1)) / abs(f.phi_s)
         row = dict(n=n, area=r.area_fraction, setup_s=f.timings["setup"], solve_s=total - f.timings["setup"],
                    per_problem_s=total / 4, residual=f.residual, mass=f.mass_residual, phi_p=f.phi_p[0, 0],
-                   phi_s=f.phi_s, solver=f.solver, reciprocity_err=recip)
+                   phi_s=f.phi_s, solver=f.solver, reciprocity_err=recip, total_s=total)
+        if alt is not None:
+            row["cholespy"] = alt
         if rf is not None:
             t = time.perf_counter()
             out = rf.solve_fluid_problem(gap, boundary_mode="periodic", rtol=1e-10)
@@ -66,6 +74,10 @@ def run(sizes=None):
         print(f"{n:5d} {r.area_fraction:9.4f} {row['setup_s']:9.3f} {row['solve_s']:12.3f} {row['per_problem_s']:11.3f} "
               f"{f.residual:9.1e} {f.mass_residual:8.1e} {f.phi_p[0, 0]:9.5f} {row.get('rf_s', float('nan')):7.2f} "
               f"{row.get('rf_rel_diff', float('nan')):14.2e} {recip:9.1e}", flush=True)
+        if alt is not None:
+            print(f"      {f.solver}: {total:.3f} s for all problems; cholespy (reference BLAS): {alt['total_s']:.3f} s "
+                  f"(setup {alt['setup_s']:.3f} s), cholespy/ours = {alt['total_s'] / total:.2f}, "
+                  f"|dphi_p|/phi_p = {alt['phi_p_rel_diff']:.1e}", flush=True)
     ref = rows[-1]
     print("time against error (reference: the finest grid):")
     for row in rows[:-1]:

@@ -35,6 +35,7 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass, field
 
+import numba
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
@@ -46,7 +47,7 @@ from .topology import percolation
 
 __all__ = ["CellFactors", "cell_factors", "ReynoldsCell", "SOLVERS"]
 
-SOLVERS = ("auto", "cholesky", "amg", "direct")
+SOLVERS = ("auto", "cholmod", "cholesky", "amg", "direct")
 
 
 @dataclass(frozen=True, eq=False)
@@ -90,14 +91,214 @@ class CellFactors:
     timings: dict = field(default_factory=dict)
 
 
-def _harm(a, b):
-    """Face quantities of two half cells in series; 0 when either side is contact (gap 0)."""
-    with np.errstate(divide="ignore", invalid="ignore"):
-        ia3 = np.where(a > 0, a ** -3.0, np.inf)
-        ib3 = np.where(b > 0, b ** -3.0, np.inf)
-        k = np.where(np.isfinite(ia3) & np.isfinite(ib3), 2.0 / (ia3 + ib3), 0.0)
-        c = np.where(k > 0, (np.where(a > 0, a ** -2.0, 0) + np.where(b > 0, b ** -2.0, 0)) / (ia3 + ib3), 0.0)
+def _auto_solver(m):
+    """The fastest available factorisation (see ReynoldsCell): cvxopt's CHOLMOD, cholespy's, then SuperLU
+    for small and AMG for large systems."""
+    try:
+        import cvxopt.cholmod  # noqa: F401
+
+        return "cholmod"
+    except ImportError:
+        pass
+    try:
+        import cholespy  # noqa: F401
+
+        return "cholesky"
+    except ImportError:
+        return "direct" if m <= 128 * 128 else "amg"
+
+
+@numba.njit(cache=True)
+def _faces(u, axis):
+    """Face quantities of two half cells in series between (ix, iy) and its +x (axis 0) or +y (axis 1)
+    neighbour, periodic: conductance k = 2 / (ua^-3 + ub^-3) and Couette gap c = (ua^-2 + ub^-2) /
+    (ua^-3 + ub^-3); both 0 when either side is contact (gap 0)."""
+    nx, ny = u.shape
+    k = np.zeros((nx, ny))
+    c = np.zeros((nx, ny))
+    for ix in range(nx):
+        jx = (ix + 1) % nx if axis == 0 else ix
+        for iy in range(ny):
+            jy = (iy + 1) % ny if axis == 1 else iy
+            a = u[ix, iy]
+            b = u[jx, jy]
+            if a > 0.0 and b > 0.0:
+                ia2, ib2 = 1.0 / (a * a), 1.0 / (b * b)
+                s3 = ia2 / a + ib2 / b
+                k[ix, iy] = 2.0 / s3
+                c[ix, iy] = (ia2 + ib2) / s3
     return k, c
+
+
+@numba.njit(cache=True)
+def _lower_coo(indptr, indices, data):
+    """Lower triangle (col <= row) of a CSR matrix as COO triplets."""
+    m = indptr.size - 1
+    cnt = 0
+    for r in range(m):
+        for q in range(indptr[r], indptr[r + 1]):
+            if indices[q] <= r:
+                cnt += 1
+    rows = np.empty(cnt, np.int64)
+    cols = np.empty(cnt, np.int64)
+    vals = np.empty(cnt)
+    k = 0
+    for r in range(m):
+        for q in range(indptr[r], indptr[r + 1]):
+            if indices[q] <= r:
+                rows[k] = r
+                cols[k] = indices[q]
+                vals[k] = data[q]
+                k += 1
+    return rows, cols, vals
+
+
+# ----------------------------------------------------------------------------- grid kernels
+# One pass over the grid each (no face lists): assembly, right-hand sides and the face averages of a solution.
+# Faces: (ix, iy)-(ix+1, iy) carries kx, cx; (ix, iy)-(ix, iy+1) carries ky, cy (periodic).
+@numba.njit(cache=True)
+def _assemble_csr(kx, ky, wfx, wfy, unknown):
+    """CSR of the pinned operator on the active cells (unknown >= 0, numbered in flat order), columns sorted.
+
+    Row of cell c: sum of its face transmissibilities on the diagonal (faces to pinned cells included),
+    -w to each active neighbour."""
+    nx, ny = kx.shape
+    m = 0
+    for c in range(nx * ny):
+        if unknown[c] >= 0:
+            m += 1
+    indptr = np.zeros(m + 1, np.int64)
+    indices = np.empty(5 * m, np.int64)
+    data = np.empty(5 * m, np.float64)
+    cols = np.empty(5, np.int64)
+    vals = np.empty(5, np.float64)
+    k = 0
+    for ix in range(nx):
+        ixm = ix - 1 if ix > 0 else nx - 1
+        ixp = ix + 1 if ix < nx - 1 else 0
+        for iy in range(ny):
+            c = ix * ny + iy
+            row = unknown[c]
+            if row < 0:
+                continue
+            iym = iy - 1 if iy > 0 else ny - 1
+            iyp = iy + 1 if iy < ny - 1 else 0
+            nb_c = (ixm * ny + iy, ixp * ny + iy, ix * ny + iym, ix * ny + iyp)
+            nb_w = (wfx * kx[ixm, iy], wfx * kx[ix, iy], wfy * ky[ix, iym], wfy * ky[ix, iy])
+            d = 0.0
+            nn = 0
+            for j in range(4):
+                w = nb_w[j]
+                if w > 0.0:
+                    d += w
+                    col = unknown[nb_c[j]]
+                    if col >= 0:
+                        # a 2-cell-wide periodic grid reaches the same neighbour twice: merge
+                        hit = -1
+                        for q in range(nn):
+                            if cols[q] == col:
+                                hit = q
+                        if hit >= 0:
+                            vals[hit] -= w
+                        else:
+                            cols[nn] = col
+                            vals[nn] = -w
+                            nn += 1
+            cols[nn] = row
+            vals[nn] = d
+            nn += 1
+            for q in range(1, nn):  # insertion sort of <= 5 entries
+                cq, vq = cols[q], vals[q]
+                r = q - 1
+                while r >= 0 and cols[r] > cq:
+                    cols[r + 1] = cols[r]
+                    vals[r + 1] = vals[r]
+                    r -= 1
+                cols[r + 1] = cq
+                vals[r + 1] = vq
+            for q in range(nn):
+                indices[k] = cols[q]
+                data[k] = vals[q]
+                k += 1
+            indptr[row + 1] = k
+    return indptr, indices[:k], data[:k]
+
+
+@numba.njit(cache=True)
+def _sources(kx, ky, cx, cy, wfx, wfy, dx, dy, G, v, eta, unknown, rhs):
+    """rhs[:, j] = net source of each active cell for problem j: face flow rates (x 12 eta) of the
+    macroscopic gradient G[j] and the wall velocity v[j] at zero pressure fluctuation."""
+    nx, ny = kx.shape
+    nprob = G.shape[0]
+    rhs[:, :] = 0.0
+    for ix in range(nx):
+        ixp = ix + 1 if ix < nx - 1 else 0
+        for iy in range(ny):
+            iyp = iy + 1 if iy < ny - 1 else 0
+            a = unknown[ix * ny + iy]
+            if kx[ix, iy] > 0.0:
+                b = unknown[ixp * ny + iy]
+                w = wfx * kx[ix, iy]
+                for j in range(nprob):
+                    sf = -w * G[j, 0] * dx + 6.0 * eta * cx[ix, iy] * v[j, 0] * dy
+                    if b >= 0:
+                        rhs[b, j] += sf
+                    if a >= 0:
+                        rhs[a, j] -= sf
+            if ky[ix, iy] > 0.0:
+                b = unknown[ix * ny + iyp]
+                w = wfy * ky[ix, iy]
+                for j in range(nprob):
+                    sf = -w * G[j, 1] * dy + 6.0 * eta * cy[ix, iy] * v[j, 1] * dx
+                    if b >= 0:
+                        rhs[b, j] += sf
+                    if a >= 0:
+                        rhs[a, j] -= sf
+
+
+@numba.njit(cache=True)
+def _face_means(p, u, fluid, kx, ky, cx, cy, wfx, wfy, dx, dy, Gx, Gy, vx, vy, eta, bal):
+    """Face flow rates of the solution p (full grid, periodic fluctuation): returns
+    (sum_x q, sum_y q, sum_x c grad, sum_y c grad, sum_x pgu, sum_y pgu, max |bal| over fluid, scale)."""
+    nx, ny = p.shape
+    bal[:, :] = 0.0
+    qxs = qys = ugx = ugy = pgx = pgy = 0.0
+    scale = 1e-300
+    for ix in range(nx):
+        ixp = ix + 1 if ix < nx - 1 else 0
+        for iy in range(ny):
+            iyp = iy + 1 if iy < ny - 1 else 0
+            pa = p[ix, iy]
+            if kx[ix, iy] > 0.0:
+                w = wfx * kx[ix, iy]
+                Gf = Gx * dx
+                sf = -w * Gf + 6.0 * eta * cx[ix, iy] * vx * dy
+                dp = p[ixp, iy] - pa
+                q = -w * dp + sf
+                bal[ix, iy] += q
+                bal[ixp, iy] -= q
+                qxs += q
+                scale = max(scale, abs(q), abs(sf), abs(w * dp))
+                ugx += cx[ix, iy] * (dp + Gf) / dx
+                pgx += 0.5 * (pa + p[ixp, iy] + Gf) * (u[ixp, iy] - u[ix, iy]) / dx
+            if ky[ix, iy] > 0.0:
+                w = wfy * ky[ix, iy]
+                Gf = Gy * dy
+                sf = -w * Gf + 6.0 * eta * cy[ix, iy] * vy * dx
+                dp = p[ix, iyp] - pa
+                q = -w * dp + sf
+                bal[ix, iy] += q
+                bal[ix, iyp] -= q
+                qys += q
+                scale = max(scale, abs(q), abs(sf), abs(w * dp))
+                ugy += cy[ix, iy] * (dp + Gf) / dy
+                pgy += 0.5 * (pa + p[ix, iyp] + Gf) * (u[ix, iyp] - u[ix, iy]) / dy
+    mb = 0.0
+    for ix in range(nx):
+        for iy in range(ny):
+            if fluid[ix, iy]:
+                mb = max(mb, abs(bal[ix, iy]))
+    return qxs, qys, ugx, ugy, pgx, pgy, mb, scale
 
 
 class ReynoldsCell:
@@ -111,12 +312,14 @@ class ReynoldsCell:
     gap_cutoff : float, m            cells with u below it are impermeable (default 1e-3 * mean gap);
                                      the continuum Reynolds equation fails below a few molecular
                                      diameters and the conductance contrast u^3 would span > 1e9
-    solver : {"auto", "cholesky", "amg", "direct"}
-        "cholesky": sparse Cholesky (cholespy/CHOLMOD) with iterative refinement -- measured on a
-        1024^2 contact gap: 10 s for all four problems vs 180 s for pyamg smoothed-aggregation CG
-        (230 iterations per right-hand side), and SuperLU needed 92 s to factorise at 512^2;
-        "amg": pyamg SA-CG; "direct": SuperLU.  "auto" = "cholesky" when cholespy is importable,
-        else SuperLU up to 128^2 unknowns and AMG above.
+    solver : {"auto", "cholmod", "cholesky", "amg", "direct"}
+        "cholmod": sparse Cholesky of CHOLMOD through cvxopt (optional: ``pip install homog[fast]``; cvxopt is
+        GPL-3), supernodal on an optimised BLAS; "cholesky": the same CHOLMOD through cholespy, whose wheel
+        links the reference BLAS -- measured on a 1024^2 contact gap (A/A0 = 0.11): factorisation 1.3-2.2 s
+        against 7.4-8.1 s, the same residuals; both with iterative refinement.  pyamg smoothed-aggregation CG
+        needed 180 s there (230 iterations per right-hand side), and SuperLU 92 s to factorise at 512^2;
+        "amg": pyamg SA-CG; "direct": SuperLU.  "auto" = "cholmod" when cvxopt is importable, else
+        "cholesky" when cholespy is, else SuperLU up to 128^2 unknowns and AMG above.
     tol : float                      relative residual of the iterative solver (default 1e-10)
     """
 
@@ -138,8 +341,8 @@ class ReynoldsCell:
         self.u = u
         self.fluid = u >= self.gap_cutoff if self.gap_cutoff > 0 else u > 0
         ue = np.where(self.fluid, u, 0.0)
-        self.kx, self.cx = _harm(ue, np.roll(ue, -1, axis=0))  # face between (ix, iy) and (ix+1, iy)
-        self.ky, self.cy = _harm(ue, np.roll(ue, -1, axis=1))
+        self.kx, self.cx = _faces(ue, 0)  # face between (ix, iy) and (ix+1, iy)
+        self.ky, self.cy = _faces(ue, 1)
         labels, self.n_components, px, py = percolation(self.fluid)
         self.labels = labels
         self.perc_x = bool(px.any())
@@ -152,16 +355,6 @@ class ReynoldsCell:
     def _assemble(self):
         nx, ny = self.shape
         n = nx * ny
-        idx = np.arange(n).reshape(nx, ny)
-        east = np.roll(idx, -1, axis=0)
-        north = np.roll(idx, -1, axis=1)
-        wx = (self.kx * self.dy / self.dx).ravel()  # transmissibility x 12 eta
-        wy = (self.ky * self.dx / self.dy).ravel()
-        a = np.concatenate([idx.ravel(), idx.ravel()])
-        b = np.concatenate([east.ravel(), north.ravel()])
-        w = np.concatenate([wx, wy])
-        keep = w > 0
-        a, b, w = a[keep], b[keep], w[keep]
         # pin the first cell of every fluid component (removes each component's constant mode)
         lab = self.labels.ravel()
         first = np.full(self.n_components + 1, -1)
@@ -171,18 +364,14 @@ class ReynoldsCell:
         pinned = np.zeros(n, bool)
         pinned[first[1:]] = True
         active = self.fluid.ravel() & ~pinned
-        self._unknown = np.full(n, -1)
-        self._unknown[active] = np.arange(int(active.sum()))
-        self._active = active
+        self._unknown = np.full(n, -1, np.int64)
         m = int(active.sum())
-        ia, ib = self._unknown[a], self._unknown[b]
-        diag = np.bincount(a, weights=w, minlength=n) + np.bincount(b, weights=w, minlength=n)
-        off = (ia >= 0) & (ib >= 0)
-        rows = np.concatenate([ia[off], ib[off], np.arange(m)])
-        cols = np.concatenate([ib[off], ia[off], np.arange(m)])
-        vals = np.concatenate([-w[off], -w[off], diag[active]])
-        self.A = sp.csr_matrix((vals, (rows, cols)), shape=(m, m))
-        self._faces = (a, b, w)
+        self._unknown[active] = np.arange(m)
+        self._active = active
+        # transmissibility x 12 eta of a face = conductance x (face length / centre distance)
+        self._wf = (self.dy / self.dx, self.dx / self.dy)
+        indptr, indices, data = _assemble_csr(self.kx, self.ky, self._wf[0], self._wf[1], self._unknown)
+        self.A = sp.csr_matrix((data, indices, indptr), shape=(m, m))
         self._factor = None
         self._amg = None
 
@@ -190,21 +379,38 @@ class ReynoldsCell:
         m = self.A.shape[0]
         method = self.solver
         if method == "auto":
-            try:
-                import cholespy  # noqa: F401
-
-                method = "cholesky"
-            except ImportError:
-                method = "direct" if m <= 128 * 128 else "amg"
+            method = _auto_solver(m)
         self.method = method
         t0 = time.perf_counter()
         with threadpool_limits(1):
-            if method == "cholesky":
+            if method == "cholmod":
+                import cvxopt
+                import cvxopt.cholmod
+
+                rows, cols, vals = _lower_coo(self.A.indptr, self.A.indices, self.A.data)  # CHOLMOD reads L
+                S = cvxopt.spmatrix(vals, rows, cols, (m, m))
+                F = cvxopt.cholmod.symbolic(S, uplo="L")
+                cvxopt.cholmod.numeric(S, F)
+
+                def apply(r, F=F):  # r: (m, k)
+                    x = cvxopt.matrix(np.asfortranarray(r))
+                    cvxopt.cholmod.solve(F, x)
+                    return np.array(x).reshape(r.shape)
+
+                self._factor = apply
+            elif method == "cholesky":
                 import cholespy
 
                 A = self.A.tocoo()
-                self._factor = cholespy.CholeskySolverD(m, A.row.astype(np.int32), A.col.astype(np.int32),
-                                                        A.data.astype(np.float64), cholespy.MatrixType.COO)
+                fac = cholespy.CholeskySolverD(m, A.row.astype(np.int32), A.col.astype(np.int32),
+                                               A.data.astype(np.float64), cholespy.MatrixType.COO)
+
+                def apply(r, fac=fac):  # r: (m, k), C-contiguous
+                    x = np.zeros_like(r)
+                    fac.solve(r, x)
+                    return x
+
+                self._factor = apply
             elif method == "direct":
                 self._factor = spla.splu(self.A.tocsc(), permc_spec="MMD_AT_PLUS_A")
             else:
@@ -214,49 +420,62 @@ class ReynoldsCell:
         self.timings["setup"] = time.perf_counter() - t0
 
     def _solve(self, rhs):
-        """Solve A x = rhs; returns (x, relative residual, iterations)."""
-        if self.A.shape[0] == 0:  # every fluid component is a single pinned cell: nothing to solve
+        """Solve A X = B for the columns of ``rhs`` (m, k) at once; returns (X, max relative residual,
+        iterations per column).  A factor is applied to all columns together (one sweep through L)."""
+        m, k = rhs.shape
+        if m == 0:  # every fluid component is a single pinned cell: nothing to solve
             self.method = getattr(self, "method", "none")
-            return np.zeros(0), 0.0, 0
+            return np.zeros((0, k)), 0.0, [0] * k
         if self._factor is None and self._amg is None:
             self._prepare()
-        nb = np.linalg.norm(rhs)
-        if nb == 0:
-            return np.zeros_like(rhs), 0.0, 0
+        nb = np.linalg.norm(rhs, axis=0)
+        live = nb > 0
+        x = np.zeros_like(rhs)
+        its = [0] * k
         stalled = False
         with threadpool_limits(1):
-            if self.method == "cholesky":
+            if self.method in ("cholmod", "cholesky"):
                 # iterative refinement: the factor is exact up to round-off amplified by the u^3 contrast
-                x = np.zeros_like(rhs)
                 r = rhs.copy()
-                its = 0
-                stalled = False
-                prev = np.inf
-                for its in range(1, 9):
-                    dx = np.zeros_like(rhs)
-                    self._factor.solve(r, dx)
-                    x += dx
-                    r = rhs - self.A @ x
-                    rn = np.linalg.norm(r)
-                    if rn <= self.tol * nb:
+                prev = np.full(k, np.inf)
+                for it in range(1, 9):
+                    cols = np.nonzero(live)[0]
+                    if cols.size == 0:
                         break
-                    if rn > 0.5 * prev:  # refinement has reached the round-off floor of this matrix
-                        stalled = True
-                        break
-                    prev = rn
+                    x[:, cols] += self._factor(np.ascontiguousarray(r[:, cols]))
+                    r[:, cols] = rhs[:, cols] - self.A @ x[:, cols]
+                    rn = np.linalg.norm(r[:, cols], axis=0)
+                    for c, rc in zip(cols, rn):
+                        its[c] = it
+                        if rc <= self.tol * nb[c]:
+                            live[c] = False
+                        elif rc > 0.5 * prev[c]:  # refinement has reached the round-off floor of this matrix
+                            live[c] = False
+                            stalled = True
+                        prev[c] = rc
             elif self.method == "direct":
-                x = self._factor.solve(rhs)
-                its = 0
+                x[:, live] = self._factor.solve(np.ascontiguousarray(rhs[:, live]))
+                stalled = True  # one-shot factorised solve: judged by its backward error below
             else:
-                res = []
-                x = self._amg.solve(rhs, tol=self.tol, accel="cg", maxiter=self.max_iter, residuals=res)
-                its = len(res) - 1
-        rr = float(np.linalg.norm(rhs - self.A @ x) / nb)
-        # a factorised solve stalls at eps x (conductance contrast): with gaps down to the cutoff
-        # (1e-3 h_rms, u^3 contrast ~1e9) that floor is ~1e-9 relative; accept up to 1e-8 there
-        floor = 1e-8 if (self.method == "cholesky" and stalled) else 1e-9
-        if not rr <= max(10 * self.tol, floor):
-            raise NoConvergence("Reynolds cell solve did not converge", residual=rr, iterations=its)
+                for c in np.nonzero(live)[0]:
+                    res = []
+                    x[:, c] = self._amg.solve(rhs[:, c], tol=self.tol, accel="cg", maxiter=self.max_iter,
+                                              residuals=res)
+                    its[c] = len(res) - 1
+        r = rhs - self.A @ x
+        rr = np.linalg.norm(r, axis=0) / np.where(nb > 0, nb, 1.0)
+        rr = float(rr.max()) if k else 0.0
+        if not rr <= 10 * self.tol:
+            # a factorised solve stalls where round-off in A x cancels against b: the Couette right-hand sides
+            # are differences of nearly equal face sources, and on a 2048^2 contact gap |r| / |b| stops at 4e-8
+            # however long it is refined.  Accept it when the componentwise backward error
+            # max |r| / (|A| |x| + |b|) is at round-off (measured 3e-16 there): x is then the exact solution of a
+            # problem perturbed by that relative amount in its data (Oettli-Prager)
+            den = abs(self.A) @ np.abs(x) + np.abs(rhs)
+            with np.errstate(invalid="ignore", divide="ignore"):
+                berr = float(np.nanmax(np.where(den > 0, np.abs(r) / den, 0.0))) if r.size else 0.0
+            if not (stalled and berr <= 1e-12):
+                raise NoConvergence("Reynolds cell solve did not converge", residual=rr, iterations=max(its))
         return x, rr, its
 
     # ------------------------------------------------------------------ problems
@@ -268,44 +487,39 @@ class ReynoldsCell:
         ``u_grad_p`` (<u dp/dx>, <u dp/dy>; Pa), ``p_grad_u`` (<p du/dx>, <p du/dy>; Pa),
         ``mass_residual``, ``residual``, ``iterations``.
         """
-        nx, ny = self.shape
-        n = nx * ny
-        a, b, w = self._faces
-        nxf = int(np.count_nonzero(self.kx))  # x faces come first in the face list
-        Gf = np.concatenate([np.full(nxf, G[0] * self.dx), np.full(len(w) - nxf, G[1] * self.dy)])
-        cf = np.concatenate([self.cx.ravel()[self.kx.ravel() > 0], self.cy.ravel()[self.ky.ravel() > 0]])
-        Lf = np.concatenate([np.full(nxf, self.dy), np.full(len(w) - nxf, self.dx)])
-        vf = np.concatenate([np.full(nxf, v[0]), np.full(len(w) - nxf, v[1])])
-        # face flow rate (x 12 eta): -w (dp + G h) + 12 eta c v L / 2 ; A p = D^T s with s the source part
-        s = -w * Gf + 6.0 * eta * cf * vf * Lf
-        rhs_full = np.bincount(b, weights=s, minlength=n) - np.bincount(a, weights=s, minlength=n)
-        x, rr, its = self._solve(rhs_full[self._active])
-        p = np.zeros(n)
-        p[self._active] = x
-        dp = p[b] - p[a]
-        q = -w * dp + s  # face flow rate x 12 eta
-        # mass balance per fluid cell (relative to the largest face flow)
-        bal = np.bincount(a, weights=q, minlength=n) - np.bincount(b, weights=q, minlength=n)
-        # relative to the terms that cancel (pressure-driven and source parts of the face flows): with no
-        # through-flow in a direction the net face flows are themselves round-off
-        scale = max(float(np.abs(q).max()), float(np.abs(s).max()), float(np.abs(w * dp).max()), 1e-300) \
-            if q.size else 1.0
-        fl = self.fluid.ravel()
-        mass = float(np.abs(bal[fl]).max() / scale) if fl.any() else 0.0
+        return self.solve_problems([(G, v)], eta=eta)[0]
+
+    def solve_problems(self, problems, *, eta=1.0):
+        """:meth:`solve_problem` for a list of ``(G, v)`` pairs, sharing one factor sweep."""
+        P = len(problems)
+        Gs = np.array([np.broadcast_to(np.asarray(g, float), (2,)) for g, _ in problems]).reshape(P, 2)
+        vs = np.array([np.broadcast_to(np.asarray(v, float), (2,)) for _, v in problems]).reshape(P, 2)
+        eta = V.positive("eta", eta)
+        m = self.A.shape[0]
+        wfx, wfy = self._wf
+        rhs = np.empty((m, P))
+        _sources(self.kx, self.ky, self.cx, self.cy, wfx, wfy, self.dx, self.dy, Gs, vs, eta, self._unknown, rhs)
+        x, rr, its = self._solve(rhs)
+        n = self.u.size
         A_cell = self.size[0] * self.size[1]
-        qx, qy = q[:nxf], q[nxf:]
-        # mean flux per unit width: sum of face flow rates x face spacing / cell area
-        J = (float(qx.sum()) * self.dx / A_cell / (12 * eta), float(qy.sum()) * self.dy / A_cell / (12 * eta))
-        h = (self.dx, self.dy)
-        grad = np.concatenate([(dp[:nxf] + Gf[:nxf]) / self.dx, (dp[nxf:] + Gf[nxf:]) / self.dy])
-        ugp = (float(np.sum(cf[:nxf] * grad[:nxf])) / n, float(np.sum(cf[nxf:] * grad[nxf:])) / n)
-        ua, ub = self.u.ravel()[a], self.u.ravel()[b]
-        pa = p[a] + 0.0
-        pb = p[b] + Gf * 1.0  # pressure on the far side includes the macroscopic jump across the face
-        pgu_f = 0.5 * (pa + pb) * (ub - ua) / np.concatenate([np.full(nxf, h[0]), np.full(len(w) - nxf, h[1])])
-        pgu = (float(pgu_f[:nxf].sum()) / n, float(pgu_f[nxf:].sum()) / n)
-        pfield = np.where(self.fluid.ravel(), p, np.nan).reshape(self.shape)
-        return dict(p=pfield, J=J, u_grad_p=ugp, p_grad_u=pgu, mass_residual=mass, residual=rr, iterations=its)
+        bal = np.empty(self.shape)
+        out = []
+        for j in range(P):
+            p = np.zeros(n)
+            p[self._active] = x[:, j]
+            p = p.reshape(self.shape)
+            qx, qy, ugx, ugy, pgx, pgy, mb, scale = _face_means(
+                p, self.u, self.fluid, self.kx, self.ky, self.cx, self.cy, wfx, wfy, self.dx, self.dy,
+                Gs[j, 0], Gs[j, 1], vs[j, 0], vs[j, 1], eta, bal)
+            # mass imbalance of any fluid cell relative to the terms that cancel (pressure-driven and source
+            # parts of the face flows): with no through-flow in a direction the net face flows are round-off
+            mass = mb / scale if self.fluid.any() else 0.0
+            # mean flux per unit width: sum of face flow rates x face spacing / cell area
+            J = (qx * self.dx / A_cell / (12 * eta), qy * self.dy / A_cell / (12 * eta))
+            pfield = np.where(self.fluid, p, np.nan)
+            out.append(dict(p=pfield, J=J, u_grad_p=(ugx / n, ugy / n), p_grad_u=(pgx / n, pgy / n),
+                            mass_residual=float(mass), residual=rr, iterations=its[j]))
+        return out
 
 
 def cell_factors(gap, size=None, *, hrms, case="A", gap_cutoff=None, solver="auto", tol=1e-10,
@@ -343,28 +557,25 @@ def cell_factors(gap, size=None, *, hrms, case="A", gap_cutoff=None, solver="aut
     mass, res, its = 0.0, 0.0, []
     perc = (cell.perc_x, cell.perc_y)
     t0 = time.perf_counter()
-    for j, d in enumerate(("x", "y")):
-        if d not in directions:
-            continue
-        G = (1.0, 0.0) if j == 0 else (0.0, 1.0)
-        r = cell.solve_problem(G=G, eta=eta)
+    # every problem of this gap in one factor sweep: per direction j, the unit gradient and the sliding wall;
+    # case B is solved in the rough body's frame, where the smooth wall moves at -v, and the mean flux is
+    # shifted back to the lab frame by + u_mean v (Galilean)
+    dirs = [j for j, d in enumerate(("x", "y")) if d in directions]
+    sign = 1.0 if case == "A" else -1.0
+    problems = []
+    for j in dirs:
+        e = (1.0, 0.0) if j == 0 else (0.0, 1.0)
+        problems += [(e, (0.0, 0.0)), ((0.0, 0.0), (sign * e[0], sign * e[1]))]
+    sols = cell.solve_problems(problems, eta=eta)
+    for k, j in enumerate(dirs):
+        r, rs = sols[2 * k], sols[2 * k + 1]
         # J = -(u^3 phi_p / 12 eta) G: column j of the tensor; no percolating path -> exactly zero flux
         for i in range(2):
             phi_p[i, j] = 0.0 if not perc[i] else -12 * eta * r["J"][i] / ubar ** 3
             phi_fp[i, j] = r["u_grad_p"][i] / ubar
-        mass, res = max(mass, r["mass_residual"]), max(res, r["residual"])
-        its.append(r["iterations"])
-        # sliding along direction j; case B is solved in the rough body's frame, where the smooth wall
-        # moves at -v, and the mean flux is shifted back to the lab frame by + u_mean v (Galilean)
-        v = np.array(G, dtype=float)
-        if case == "A":
-            rs = cell.solve_problem(v=tuple(v), eta=eta)
-            Jlab = np.array(rs["J"])
-            ugp = np.array(rs["u_grad_p"])
-        else:
-            rs = cell.solve_problem(v=tuple(-v), eta=eta)
-            Jlab = np.array(rs["J"]) + ubar * v
-            ugp = np.array(rs["u_grad_p"])
+        v = np.array(problems[2 * k][0], dtype=float)
+        Jlab = np.array(rs["J"]) + (0.0 if case == "A" else ubar * v)
+        ugp = np.array(rs["u_grad_p"])
         for i in range(2):
             flux = Jlab[i] if perc[i] else 0.0 * Jlab[i] + (ubar * v[i] if case == "B" else 0.0)
             # J_i = u_mean v_i / 2 + h_rms phi_s v_i / 2  (for i = j; off-diagonal: h_rms phi_s,ij v_j / 2)
@@ -372,8 +583,9 @@ def cell_factors(gap, size=None, *, hrms, case="A", gap_cutoff=None, solver="aut
             phi_fs[i, j] = ugp[i] * ubar / (2 * eta)
         if j == 0:
             pgu = rs["p_grad_u"][0]
-        mass, res = max(mass, rs["mass_residual"]), max(res, rs["residual"])
-        its.append(rs["iterations"])
+        for q in (r, rs):
+            mass, res = max(mass, q["mass_residual"]), max(res, q["residual"])
+            its.append(q["iterations"])
     cell.timings["solve"] = time.perf_counter() - t0
     fl = cell.fluid
     inv = float(np.sum(1.0 / cell.u[fl])) / cell.u.size if fl.any() else 0.0

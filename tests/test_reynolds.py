@@ -194,3 +194,21 @@ def test_patir_cheng_pressure_fit_on_its_own_surface_class():
             ratios[H].append(f.phi_p[0, 0] * (g.mean() / H) ** 3 / float(patir_cheng_pressure(H)))
     for H, r in ratios.items():
         assert abs(np.mean(r) - 1) < 0.04, (H, np.mean(r))
+
+
+def test_factorisations_agree_on_a_contact_gap():
+    # the same discrete problem through CHOLMOD-on-cvxopt, CHOLMOD-on-cholespy and SuperLU: all three are
+    # direct solves refined to 1e-10, so the factors agree to ~1e-9 (the u^3 contrast amplifies round-off)
+    from homog import SelfAffinePSD, generate_surface, solve_contact
+
+    psd = SelfAffinePSD(q0=2 * np.pi, qr=4 * np.pi, q1=2 * np.pi * 16, hurst=0.8, hrms=1e-2)
+    s = generate_surface(psd, (64, 64), (1.0, 1.0), seed=3)
+    r = solve_contact(s, E_r=1.0, pressure=0.1 * psd.rms_slope)
+    out = {k: cell_factors(r, hrms=psd.hrms, solver=k) for k in ("cholmod", "cholesky", "direct")}
+    ref = out["direct"]
+    for k in ("cholmod", "cholesky"):
+        f = out[k]
+        assert f.solver == k
+        np.testing.assert_allclose(f.phi_p, ref.phi_p, rtol=1e-8, atol=1e-12)
+        for name in ("phi_s", "phi_fs", "phi_fp", "phi_f"):
+            assert getattr(f, name) == pytest.approx(getattr(ref, name), rel=1e-8)
