@@ -179,8 +179,9 @@ def test_patir_cheng_pressure_fit_on_its_own_surface_class():
     # Sampled at 4 points per correlation length (PC's grids resolved it with a few), 3 seeds at 256^2:
     # measured ours/PC - 1 = -3.1 / -2.4 / -1.0 / -1.8 % at h/sigma = 1.5 / 2 / 3 / 6.  The band, 4 %, is the
     # fit's own error ("several percent", THEORY.md): at h/sigma = 6 it lies 1.1 % above the exact asymptote
-    # 1 - 1.5 (sigma/u)^2.  At 8 points per correlation length the surface is rougher (its spectrum has no
-    # smallest scale) and the deviation grows to -7.5 % at h/sigma = 1.5.
+    # 1 - 1.5 (sigma/u)^2.  The surface class has neither a smallest scale nor a largest (its spectrum is white
+    # below 1/xi), so the comparison depends on the sampling: at h/sigma = 1.5, 8 points per xi on 512^2 (the same
+    # 64 xi per side) give -7.4 %, and 4 points on 512^2 (128 xi) -8.3 % (measured, 3 seeds).
     # (On the self-affine spectra with roll-off of the paper, phi_x is 10-20 % above the fit at h/sigma <= 2:
     # the fit belongs to its surface class.)
     from homog.reference import exponential_acf_heights, patir_cheng_pressure
