@@ -170,7 +170,10 @@ class LineContact:
     hydrodynamic regime: with inlet = 6 the rigid-isoviscous film is ~3 % below Martin's flooded value,
     with inlet = 24 it matches it to 0.1 % (mesh-extrapolated); soft, elastic-dominated contacts are
     insensitive to it.  phi_p_min : conductance floor added to phi_p (where the contact percolates, phi_p = 0).
-    fb_eps : final smoothing of the cavitation complementarity.
+    fb_eps : final smoothing of the cavitation complementarity (> 0).  It leaves a flux defect that grows as
+    fb_eps^2 / v^2 where asperities carry the load: with 1e-12 the O-ring cord at 155.5 N lost 4e-5 of its
+    throughput at 1e-6 m/s, with 1e-14 4e-9, the same iterations and mu (measured over the paper's 28
+    parameter sets, 1e-6-10 m/s).
     """
 
     # node density weights: background, Hertz core, edge layers (see _mesh); the core weight is raised where the
@@ -179,7 +182,7 @@ class LineContact:
     _MESH_CORE_BOUNDARY = 2.0
 
     def __init__(self, *, radius, load, E_r, eta, tau1=0.0, factors=None, case="A", nodes=301,
-                 inlet=4.0, outlet=1.6, phi_p_min=1e-6, fb_eps=1e-12):
+                 inlet=4.0, outlet=1.6, phi_p_min=1e-6, fb_eps=1e-14):
         self.R = V.positive("radius", radius)
         self.w = V.positive("load", load)
         self.E_r = V.positive("E_r", E_r)
@@ -198,7 +201,7 @@ class LineContact:
                              "build the table with the same case")
         self.factors = factors
         self.phi_p_min = V.real("phi_p_min", phi_p_min, lo=0.0, hi=1.0, lo_open=True)
-        self.fb_eps = V.real("fb_eps", fb_eps, lo=0.0, hi=1e-3)
+        self.fb_eps = V.real("fb_eps", fb_eps, lo=0.0, hi=1e-3, lo_open=True)
         self._eps = self.fb_eps
         self.hrms = float(getattr(factors, "hrms", 0.0)) if factors is not None else 0.0
         self.a_hertz, self.p_hertz = hertz_line(load=self.w, radius=self.R, E_r=self.E_r)

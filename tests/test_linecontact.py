@@ -235,3 +235,38 @@ def test_the_sealed_transition_raises_a_typed_error():
     lc._failed_state = np.concatenate([np.zeros(lc.n), np.full(lc.n, 10 * e.value.threshold / lc.delta), [0.0]])
     plain = NoConvergence("x", residual=1.0, iterations=1)
     assert lc._diagnose(plain, 1e-3) is plain
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("which", ["cord_155N_isotropic", "cord_155N_gamma8", "fig1_gamma0.1", "fig9_gamma0.125_B"])
+def test_every_speed_of_the_papers_parameter_sets(which):
+    # issue: every speed from 1e-6 to 10 m/s for the paper's parameter sets (analytic factors), including the
+    # 155.5 N load where the paper's own solver stopped.  Measured over all 28 sets (Figs. 1, 9, 10, the
+    # experiment's three loads x three cylinders; 29 speeds each): no failure, eq 31 <= 1.1e-15.  The flux
+    # defect is bounded by Newton's criteria: merit <= 1e-8, or <= 1e-6 with a step below 1e-8 of the solution
+    # (the round-off floor at low speed); the diagnostic, normalised by the peak flux, measured 1.03-1.1x the
+    # merit (1.03e-6 on the Fig. 1 cylinder at 1e-6 m/s)
+    from homog import SelfAffinePSD
+    from meanfield import persson_table
+
+    if which.startswith("cord"):
+        kw = dict(hrms=1.0e-6, rms_slope=1.3) if which.endswith("isotropic") else dict(hrms=0.6e-6, rms_slope=1.3,
+                                                                                       tripp=8.0)
+        psd = SelfAffinePSD(q0=2e3, qr=2e5, hurst=0.8, **kw)
+        lkw, case = dict(radius=2.5e-3, load=155.5 / 0.040, E_r=12e6, eta=0.120, tau1=13.5e6), "B"
+    elif which.startswith("fig1"):
+        psd = SelfAffinePSD(q0=2e3, qr=2e4, hurst=0.8, hrms=1e-5, rms_slope=1.5, tripp=0.1)
+        lkw, case = dict(radius=2.5e-3, load=200.0, E_r=6.67e6, eta=0.1, tau1=10e6), "A"
+    else:
+        psd = SelfAffinePSD(q0=2e3, qr=2e5, q1=7.8e9, hurst=0.8, hrms=1e-6, tripp=0.125)
+        lkw, case = dict(radius=2.5e-3, load=100.0, E_r=6.67e6, eta=0.1, tau1=1e6), "B"
+    tab = persson_table(psd, E_r=lkw["E_r"], separations=np.geomspace(0.02, 8.0, 80) * psd.hrms, case=case)
+    lc = LineContact(**lkw, factors=tab, case=case, nodes=201)
+    sp = np.geomspace(1e-6, 10.0, 15)
+    c = lc.stribeck(sp)
+    assert np.all(np.isfinite(c["mu"])) and np.all(c["mu"] > 0) and len(c["mu"]) == sp.size
+    assert np.all(c["balance"] < 1e-8)
+    assert np.all(c["mass_balance"] < 2e-6)
+    # boundary end: the asperities carry most of the load (measured fluid share 0.000-0.26 at 1e-6 m/s);
+    # hydrodynamic end: the fluid carries all of it (measured 1.000 at 10 m/s)
+    assert c["fluid_load_fraction"][0] < 0.3 and c["fluid_load_fraction"][-1] > 0.99
