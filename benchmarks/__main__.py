@@ -1,12 +1,13 @@
 """``python -m benchmarks [NAME ...]``: run benchmarks (default: all), print ratios, write JSON.
 
-Names: surfaces, contact, reynolds, meanfield, linecontact, adaptive; ``plot`` redraws the error-vs-time PNGs from
+Names: surfaces, contact, reynolds, meanfield, linecontact, adaptive, stress (every parameter set of the paper
+through the line contact, 1e-6 .. 10 m/s); ``plot`` redraws the error-vs-time PNGs from
 the JSON files (also done after every run).
 """
 import importlib
 import sys
 
-ALL = ("surfaces", "contact", "reynolds", "meanfield", "linecontact", "adaptive")
+ALL = ("surfaces", "contact", "reynolds", "meanfield", "linecontact", "adaptive", "stress")
 
 
 def main(argv=None):

@@ -17,7 +17,8 @@ def environment() -> dict:
                numpy=numpy.__version__, scipy=scipy.__version__,
                OMP_NUM_THREADS=os.environ.get("OMP_NUM_THREADS"),
                OPENBLAS_NUM_THREADS=os.environ.get("OPENBLAS_NUM_THREADS"))
-    for mod in ("pyfftw", "numba", "tamaas", "ContactMechanics", "SurfaceTopography", "ReynoldsFlow", "pyamg"):
+    for mod in ("pyfftw", "numba", "tamaas", "ContactMechanics", "SurfaceTopography", "ReynoldsFlow", "pyamg", "cvxopt",
+                "cholespy"):
         try:
             m = __import__(mod)
             env[mod] = getattr(m, "__version__", "installed")

@@ -270,3 +270,30 @@ def test_every_speed_of_the_papers_parameter_sets(which):
     # boundary end: the asperities carry most of the load (measured fluid share 0.000-0.26 at 1e-6 m/s);
     # hydrodynamic end: the fluid carries all of it (measured 1.000 at 10 m/s)
     assert c["fluid_load_fraction"][0] < 0.3 and c["fluid_load_fraction"][-1] > 0.99
+
+
+def test_dry_limit_and_cases_a_b_differ_only_in_the_mixed_regime():
+    # v -> 0 on rough surfaces: the asperities carry the load (a Hertz-like profile, widened and lowered by the
+    # roughness' compliance) and mu -> tau1 int A/A0 dx / w, the adhesive part alone; the case (which body
+    # carries the roughness) matters only where fluid flows through the roughness.  Fig. 1 cylinder, gamma = 1.
+    # Measured: fluid share 1.5e-6 / 3.0e-6, mu - adhesive 1.3e-6 relative, A vs B 2e-6 at 1e-6 m/s, 2.1 % at
+    # 1e-2 m/s (mixed, 1.6 / 3.0 % fluid); peak p_cont 0.88 p_Hertz
+    from homog import SelfAffinePSD
+    from meanfield import persson_table
+
+    psd = SelfAffinePSD(q0=2e3, qr=2e4, hurst=0.8, hrms=1e-5, rms_slope=1.5)
+    a, pmax = hertz_line(load=200.0, radius=2.5e-3, E_r=6.67e6)
+    mu = {}
+    for case in ("A", "B"):
+        tab = persson_table(psd, E_r=6.67e6, separations=np.geomspace(0.02, 8.0, 80) * psd.hrms, case=case)
+        lc = LineContact(radius=2.5e-3, load=200.0, E_r=6.67e6, eta=0.1, tau1=5e6, factors=tab, case=case,
+                         nodes=201)
+        dry, mixed = lc.solve(1e-6), lc.solve(1e-2)
+        assert dry.fluid_load_fraction < 1e-4
+        assert dry.mu == pytest.approx(dry.parts["adhesive"], rel=1e-4)
+        assert np.trapezoid(dry.p_cont, dry.x) == pytest.approx(200.0, rel=1e-4)
+        assert 0.8 < dry.p_cont.max() / pmax < 1.0  # roughness lowers and widens the Hertz profile
+        assert mixed.fluid_load_fraction > 1e-2
+        mu[case] = (dry.mu, mixed.mu)
+    assert mu["A"][0] == pytest.approx(mu["B"][0], rel=1e-4)
+    assert abs(mu["A"][1] / mu["B"][1] - 1) > 1e-2
