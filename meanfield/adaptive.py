@@ -38,7 +38,9 @@ __all__ = ["adaptive_stribeck", "AccuracyNotReached", "NODE_LADDER", "MESH_ORDER
 # node counts of the mesh ladder (steps of sqrt 2): a small fixed set, so that meshes and kernels repeat
 NODE_LADDER = (51, 71, 101, 143, 201, 285, 401, 567, 801, 1133, 1601, 2265)
 MESH_ORDER = 2.0  # measured convergence order of mu in the number of nodes (module docstring)
-_EXTRAPOLATED = ("mu", "adhesive", "couette", "poiseuille", "fluid_rolling", "solid_rolling")
+_PARTS = ("adhesive", "couette", "poiseuille", "fluid_rolling", "solid_rolling")
+# Richardson is linear: extrapolating every part of both bodies keeps mu = sum(parts) and eq 31 exact
+_EXTRAPOLATED = ("mu", *_PARTS, "mu_lower", *(f"{p}_lower" for p in _PARTS))
 
 
 class AccuracyNotReached(NoConvergence):

@@ -55,6 +55,9 @@ def stribeck_table(results, speeds) -> dict:
     out["mass_balance"] = np.array([r.info["mass_balance"] for r in results])
     for part in results[0].parts:
         out[part] = np.array([r.parts[part] for r in results])
+    for part in results[0].parts_lower:
+        out[f"{part}_lower"] = np.array([r.parts_lower[part] for r in results])
+    out["mu_lower"] = np.array([sum(r.parts_lower.values()) for r in results])
     out["speed"] = np.asarray(speeds, dtype=float)
     out["results"] = list(results)
     return out
@@ -135,7 +138,9 @@ class _Jacobian:
 @dataclass(frozen=True, eq=False)
 class LineContactResult:
     """One steady solution (SI units).  Friction parts are coefficients (force / normal force) on the
-    cylinder (upper body); ``balance`` is the relative residual of the tangential balance (eq 31);
+    cylinder (upper body, ``parts``, summing to ``mu``) and on the counter-surface (lower body, ``parts_lower``,
+    in the same x direction: they oppose the upper body's, and eq 31 says the two sums cancel up to the fluid
+    pressure's end terms); ``balance`` is the relative residual of the tangential balance (eq 31);
     ``info["mass_balance"]`` the largest Reynolds flux defect of a pressurized control volume relative to
     the throughput."""
 
@@ -154,6 +159,7 @@ class LineContactResult:
     iterations: int
     residual: float
     info: dict = field(default_factory=dict)
+    parts_lower: dict = field(default_factory=dict)
 
 
 class LineContact:
@@ -747,6 +753,10 @@ class LineContact:
         # identically on the nominally flat, rigid counter-surface (E_down -> inf, u_down = 0; the paper's Sec. 2.5)
         parts = dict(adhesive=adhesive / self.w, couette=couette / self.w, poiseuille=poiseuille / self.w,
                      fluid_rolling=rolling / self.w, solid_rolling=0.0)
+        # the counter-surface (eqs caseA.down, caseA.down1): the viscous stress with the opposite sign and half the
+        # Poiseuille term; no macro-rolling (flat and rigid, grad u_down = 0); the asperity shear reversed
+        lower = dict(adhesive=-adhesive / self.w, couette=-couette / self.w,
+                     poiseuille=-np.sum(0.5 * fm["phifp"] * um * dp) / self.w, fluid_rolling=0.0, solid_rolling=0.0)
         mu = sum(parts.values())
         fluid = float(self.wq @ P)
         return LineContactResult(speed=v, mu=mu, parts=parts, h_min=float(u.min()),
@@ -754,4 +764,4 @@ class LineContact:
                                  fluid_load_fraction=fluid, x=x, p_fluid=p, p_cont=pc, gap=u, balance=balance,
                                  iterations=it, residual=res,
                                  info=dict(ell=self.ell, criterion=getattr(self, "last_criterion", "residual"),
-                                           mass_balance=mass))
+                                           mass_balance=mass), parts_lower=lower)

@@ -59,3 +59,16 @@ def test_bad_input_names_the_parameter(table):
         adaptive_stribeck(SPEEDS, tol=1e-3, factors=table, start_nodes=100, **CASE)
     with pytest.raises(ValueError, match="speeds"):
         adaptive_stribeck([-1.0], tol=1e-3, factors=table, **CASE)
+
+
+def test_extrapolated_curve_keeps_both_bodies_balanced(table):
+    # every part of both bodies is extrapolated with the same (linear) Richardson weights, so the extrapolated
+    # curve keeps mu = sum of its parts and the two bodies' forces opposite (eq 31) to round-off
+    from meanfield.adaptive import adaptive_stribeck
+
+    c = adaptive_stribeck(np.geomspace(1e-3, 1.0, 4), tol=1e-3, radius=2.5e-3, load=200.0, E_r=6.67e6, eta=0.1,
+                          tau1=5e6, factors=table)
+    parts = ("adhesive", "couette", "poiseuille", "fluid_rolling", "solid_rolling")
+    np.testing.assert_allclose(sum(c[p] for p in parts), c["mu"], rtol=1e-12)
+    np.testing.assert_allclose(sum(c[f"{p}_lower"] for p in parts), c["mu_lower"], rtol=1e-12)
+    np.testing.assert_allclose(c["mu_lower"], -c["mu"], rtol=1e-8)

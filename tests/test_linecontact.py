@@ -297,3 +297,21 @@ def test_dry_limit_and_cases_a_b_differ_only_in_the_mixed_regime():
         mu[case] = (dry.mu, mixed.mu)
     assert mu["A"][0] == pytest.approx(mu["B"][0], rel=1e-4)
     assert abs(mu["A"][1] / mu["B"][1] - 1) > 1e-2
+
+
+def test_friction_on_both_bodies_balances():
+    # eq 31: the tangential forces on the cylinder and on the counter-surface cancel (the fluid pressure
+    # vanishes at both domain ends, so no end terms); part by part, the asperity shear and the Couette stress
+    # are equal and opposite, and only the upper body carries macro-rolling (the counter-surface is flat and rigid)
+    from homog import SelfAffinePSD
+    from meanfield import persson_table
+
+    psd = SelfAffinePSD(q0=2e3, qr=2e4, hurst=0.8, hrms=1e-5, rms_slope=1.5)
+    tab = persson_table(psd, E_r=6.67e6, separations=np.geomspace(0.02, 8.0, 80) * psd.hrms, case="A")
+    lc = LineContact(radius=2.5e-3, load=200.0, E_r=6.67e6, eta=0.1, tau1=5e6, factors=tab, nodes=201)
+    c = lc.stribeck(np.geomspace(1e-4, 3.0, 6))
+    scale = np.max([np.abs(c[k]) for k in ("adhesive", "couette", "poiseuille", "fluid_rolling")], axis=0)
+    np.testing.assert_array_less(np.abs(c["mu"] + c["mu_lower"]) / scale, 1e-8)  # eq 31, measured ~1e-16
+    np.testing.assert_array_equal(c["adhesive_lower"], -c["adhesive"])
+    np.testing.assert_array_equal(c["couette_lower"], -c["couette"])
+    assert np.all(c["fluid_rolling_lower"] == 0) and np.any(np.abs(c["fluid_rolling"]) > 1e-3)
