@@ -7,6 +7,7 @@ Imports flow one way: ``studies -> meanfield -> homog``.
 ``flowfactors``  analytic flow / shear-stress factors (effective medium, eqs 15, 19, 20): persson_table
 ``linecontact``  macroscale mixed-lubrication line contact (Reynolds + elasticity + asperity contact)
 ``ehl``          smooth-contact references: Moes groups, Martin, the exact soft-EHL inlet asymptote
+``plotting``     plot_stribeck: a Stribeck table as mu(v) with its parts, films and the fluid's load share
 ``adaptive``     Stribeck curves to a requested error in mu (per-speed mesh ladders, Richardson, estimates)
 """
 from .linecontact import LineContact, LineContactResult, SealedTransition, hertz_line
@@ -14,7 +15,8 @@ from .adaptive import AccuracyNotReached, adaptive_stribeck
 from .flowfactors import PerssonFactors, effective_medium, persson_table
 from .gaps import GapDistribution, GapModel
 from .persson import PerssonContact
+from .plotting import plot_stribeck
 
 __all__ = ["PerssonContact", "GapModel", "GapDistribution", "PerssonFactors", "effective_medium", "persson_table",
            "LineContact", "LineContactResult", "SealedTransition", "hertz_line", "adaptive_stribeck",
-           "AccuracyNotReached"]
+           "AccuracyNotReached", "plot_stribeck"]

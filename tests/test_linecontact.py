@@ -315,3 +315,19 @@ def test_friction_on_both_bodies_balances():
     np.testing.assert_array_equal(c["adhesive_lower"], -c["adhesive"])
     np.testing.assert_array_equal(c["couette_lower"], -c["couette"])
     assert np.all(c["fluid_rolling_lower"] == 0) and np.any(np.abs(c["fluid_rolling"]) > 1e-3)
+
+
+def test_plot_helper_draws_the_table(tmp_path):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from meanfield import plot_stribeck
+
+    lc = LineContact(radius=R, load=W, E_r=E_SOFT, eta=ETA, tau1=0.0, nodes=101)
+    c = lc.stribeck(np.geomspace(1e-4, 1.0, 5))
+    ax, ax2 = plot_stribeck(c, label="smooth")
+    np.testing.assert_array_equal(ax.lines[0].get_ydata(), c["mu"])  # the first line drawn is the table's mu
+    assert {ln.get_label() for ln in ax2.lines} == {"h_min", "h_central"}
+    ax.figure.savefig(tmp_path / "s.png")
+    with pytest.raises(ValueError, match="speed"):
+        plot_stribeck({"mu": c["mu"]})
