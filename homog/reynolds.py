@@ -229,27 +229,21 @@ def _sources(kx, ky, cx, cy, wfx, wfy, dx, dy, G, v, eta, unknown, rhs):
     """rhs[:, j] = net source of each active cell for problem j: face flow rates (x 12 eta) of the
     macroscopic gradient G[j] and the wall velocity v[j] at zero pressure fluctuation."""
     nx, ny = kx.shape
-    nprob = G.shape[0]
+    wf, h, L = (wfx, wfy), (dx, dy), (dy, dx)  # per axis: transmissibility factor, centre distance, face length
     rhs[:, :] = 0.0
     for ix in range(nx):
         ixp = ix + 1 if ix < nx - 1 else 0
         for iy in range(ny):
             iyp = iy + 1 if iy < ny - 1 else 0
             a = unknown[ix * ny + iy]
-            if kx[ix, iy] > 0.0:
-                b = unknown[ixp * ny + iy]
-                w = wfx * kx[ix, iy]
-                for j in range(nprob):
-                    sf = -w * G[j, 0] * dx + 6.0 * eta * cx[ix, iy] * v[j, 0] * dy
-                    if b >= 0:
-                        rhs[b, j] += sf
-                    if a >= 0:
-                        rhs[a, j] -= sf
-            if ky[ix, iy] > 0.0:
-                b = unknown[ix * ny + iyp]
-                w = wfy * ky[ix, iy]
-                for j in range(nprob):
-                    sf = -w * G[j, 1] * dy + 6.0 * eta * cy[ix, iy] * v[j, 1] * dx
+            for ax in range(2):
+                k = kx[ix, iy] if ax == 0 else ky[ix, iy]
+                if k <= 0.0:
+                    continue
+                c = cx[ix, iy] if ax == 0 else cy[ix, iy]
+                b = unknown[ixp * ny + iy] if ax == 0 else unknown[ix * ny + iyp]
+                for j in range(G.shape[0]):
+                    sf = -wf[ax] * k * G[j, ax] * h[ax] + 6.0 * eta * c * v[j, ax] * L[ax]
                     if b >= 0:
                         rhs[b, j] += sf
                     if a >= 0:
@@ -261,44 +255,38 @@ def _face_means(p, u, fluid, kx, ky, cx, cy, wfx, wfy, dx, dy, Gx, Gy, vx, vy, e
     """Face flow rates of the solution p (full grid, periodic fluctuation): returns
     (sum_x q, sum_y q, sum_x c grad, sum_y c grad, sum_x pgu, sum_y pgu, max |bal| over fluid, scale)."""
     nx, ny = p.shape
+    wf, h, L, G, v = (wfx, wfy), (dx, dy), (dy, dx), (Gx, Gy), (vx, vy)
+    qs, ug, pg = np.zeros(2), np.zeros(2), np.zeros(2)
     bal[:, :] = 0.0
-    qxs = qys = ugx = ugy = pgx = pgy = 0.0
     scale = 1e-300
     for ix in range(nx):
         ixp = ix + 1 if ix < nx - 1 else 0
         for iy in range(ny):
             iyp = iy + 1 if iy < ny - 1 else 0
             pa = p[ix, iy]
-            if kx[ix, iy] > 0.0:
-                w = wfx * kx[ix, iy]
-                Gf = Gx * dx
-                sf = -w * Gf + 6.0 * eta * cx[ix, iy] * vx * dy
-                dp = p[ixp, iy] - pa
+            for ax in range(2):
+                k = kx[ix, iy] if ax == 0 else ky[ix, iy]
+                if k <= 0.0:
+                    continue
+                c = cx[ix, iy] if ax == 0 else cy[ix, iy]
+                jx, jy = (ixp, iy) if ax == 0 else (ix, iyp)
+                w = wf[ax] * k
+                Gf = G[ax] * h[ax]  # the macroscopic pressure jump across the face
+                sf = -w * Gf + 6.0 * eta * c * v[ax] * L[ax]
+                dp = p[jx, jy] - pa
                 q = -w * dp + sf
                 bal[ix, iy] += q
-                bal[ixp, iy] -= q
-                qxs += q
+                bal[jx, jy] -= q
+                qs[ax] += q
                 scale = max(scale, abs(q), abs(sf), abs(w * dp))
-                ugx += cx[ix, iy] * (dp + Gf) / dx
-                pgx += 0.5 * (pa + p[ixp, iy] + Gf) * (u[ixp, iy] - u[ix, iy]) / dx
-            if ky[ix, iy] > 0.0:
-                w = wfy * ky[ix, iy]
-                Gf = Gy * dy
-                sf = -w * Gf + 6.0 * eta * cy[ix, iy] * vy * dx
-                dp = p[ix, iyp] - pa
-                q = -w * dp + sf
-                bal[ix, iy] += q
-                bal[ix, iyp] -= q
-                qys += q
-                scale = max(scale, abs(q), abs(sf), abs(w * dp))
-                ugy += cy[ix, iy] * (dp + Gf) / dy
-                pgy += 0.5 * (pa + p[ix, iyp] + Gf) * (u[ix, iyp] - u[ix, iy]) / dy
+                ug[ax] += c * (dp + Gf) / h[ax]
+                pg[ax] += 0.5 * (pa + p[jx, jy] + Gf) * (u[jx, jy] - u[ix, iy]) / h[ax]
     mb = 0.0
     for ix in range(nx):
         for iy in range(ny):
             if fluid[ix, iy]:
                 mb = max(mb, abs(bal[ix, iy]))
-    return qxs, qys, ugx, ugy, pgx, pgy, mb, scale
+    return qs[0], qs[1], ug[0], ug[1], pg[0], pg[1], mb, scale
 
 
 class ReynoldsCell:
