@@ -371,41 +371,59 @@ class ReynoldsCell:
         self.method = method
         t0 = time.perf_counter()
         with threadpool_limits(1):
-            if method == "cholmod":
-                import cvxopt
-                import cvxopt.cholmod
-
-                rows, cols, vals = _lower_coo(self.A.indptr, self.A.indices, self.A.data)  # CHOLMOD reads L
-                S = cvxopt.spmatrix(vals, rows, cols, (m, m))
-                F = cvxopt.cholmod.symbolic(S, uplo="L")
-                cvxopt.cholmod.numeric(S, F)
-
-                def apply(r, F=F):  # r: (m, k)
-                    x = cvxopt.matrix(np.asfortranarray(r))
-                    cvxopt.cholmod.solve(F, x)
-                    return np.array(x).reshape(r.shape)
-
-                self._factor = apply
-            elif method == "cholesky":
-                import cholespy
-
-                A = self.A.tocoo()
-                fac = cholespy.CholeskySolverD(m, A.row.astype(np.int32), A.col.astype(np.int32),
-                                               A.data.astype(np.float64), cholespy.MatrixType.COO)
-
-                def apply(r, fac=fac):  # r: (m, k), C-contiguous
-                    x = np.zeros_like(r)
-                    fac.solve(r, x)
-                    return x
-
-                self._factor = apply
-            elif method == "direct":
-                self._factor = spla.splu(self.A.tocsc(), permc_spec="MMD_AT_PLUS_A")
-            else:
-                import pyamg
-
-                self._amg = pyamg.smoothed_aggregation_solver(self.A, symmetry="symmetric", max_coarse=500)
+            try:
+                self._factorise(method, m)
+            except (ArithmeticError, ValueError) as e:
+                # Cholesky breaks down when the u^3 contrast exceeds what float64 resolves (measured: gaps over
+                # nine decades, contrast 1e27, "not positive definite" in both CHOLMOD builds); LU with pivoting
+                # still solves it, affordable on small cells only (SuperLU's fill reached 6 GB at 1024^2)
+                if method not in ("cholmod", "cholesky"):
+                    raise
+                u = self.u[self.fluid]
+                contrast = float((u.max() / u.min()) ** 3) if u.size else 0.0
+                if m > 256 * 256:
+                    raise NoConvergence(f"sparse Cholesky broke down ({e!s}): conductance contrast {contrast:.1e}; "
+                                        "raise gap_cutoff (gaps below it count as contact)", residual=np.nan,
+                                        iterations=0) from e
+                self.method = "direct"
+                self._factorise("direct", m)
         self.timings["setup"] = time.perf_counter() - t0
+
+    def _factorise(self, method, m):
+        if method == "cholmod":
+            import cvxopt
+            import cvxopt.cholmod
+
+            rows, cols, vals = _lower_coo(self.A.indptr, self.A.indices, self.A.data)  # CHOLMOD reads L
+            S = cvxopt.spmatrix(vals, rows, cols, (m, m))
+            F = cvxopt.cholmod.symbolic(S, uplo="L")
+            cvxopt.cholmod.numeric(S, F)
+
+            def apply(r, F=F):  # r: (m, k)
+                x = cvxopt.matrix(np.asfortranarray(r))
+                cvxopt.cholmod.solve(F, x)
+                return np.array(x).reshape(r.shape)
+
+            self._factor = apply
+        elif method == "cholesky":
+            import cholespy
+
+            A = self.A.tocoo()
+            fac = cholespy.CholeskySolverD(m, A.row.astype(np.int32), A.col.astype(np.int32),
+                                           A.data.astype(np.float64), cholespy.MatrixType.COO)
+
+            def apply(r, fac=fac):  # r: (m, k), C-contiguous
+                x = np.zeros_like(r)
+                fac.solve(r, x)
+                return x
+
+            self._factor = apply
+        elif method == "direct":
+            self._factor = spla.splu(self.A.tocsc(), permc_spec="MMD_AT_PLUS_A")
+        else:
+            import pyamg
+
+            self._amg = pyamg.smoothed_aggregation_solver(self.A, symmetry="symmetric", max_coarse=500)
 
     def _solve(self, rhs):
         """Solve A X = B for the columns of ``rhs`` (m, k) at once; returns (X, max relative residual,

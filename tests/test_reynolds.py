@@ -213,3 +213,14 @@ def test_factorisations_agree_on_a_contact_gap():
         np.testing.assert_allclose(f.phi_p, ref.phi_p, rtol=1e-8, atol=1e-12)
         for name in ("phi_s", "phi_fs", "phi_fp", "phi_f"):
             assert getattr(f, name) == pytest.approx(getattr(ref, name), rel=1e-8)
+
+
+@pytest.mark.parametrize("solver", ["cholmod", "cholesky"])
+def test_cholesky_breakdown_falls_back_to_lu(solver):
+    # gaps over nine decades (u^3 contrast 1e27, no cutoff): float64 Cholesky meets a non-positive pivot in
+    # both CHOLMOD builds (measured); a small cell is then solved by SuperLU instead of failing
+    rng = np.random.default_rng(0)
+    g = 10 ** rng.uniform(-9, 0, (64, 64))
+    f = cell_factors(g, (1.0, 1.0), hrms=1.0, gap_cutoff=0.0, solver=solver)
+    assert f.solver == "direct"
+    assert np.all(np.isfinite(f.phi_p)) and np.isfinite(f.phi_s) and f.phi_p[0, 0] > 0
