@@ -16,6 +16,7 @@ import numpy as np
 
 from homog import SelfAffinePSD
 from meanfield import LineContact, persson_table
+from studies.experiment_figs import CORD, CYLINDER_2, CYLINDER_3, LENGTH, LOADS_N, SPECTRUM, TAU1
 
 from ._record import save
 
@@ -38,14 +39,12 @@ def parameter_sets():
     for g, tau in ((0.1, 10e6), (1.0, 5e6), (10.0, 2.5e6)):
         sets.append((f"Fig. 1 gamma {g:g}", {**fig1, "tripp": g},
                      dict(radius=2.5e-3, load=200.0, E_r=6.67e6, eta=0.1, tau1=tau), "A"))
-    cord = dict(radius=2.5e-3, E_r=12e6, eta=0.120, tau1=13.5e6)
-    cylinders = {"cylinder 3 (isotropic)": dict(hrms=1.0e-6, rms_slope=1.3),
-                 "cylinder 2 (gamma 1/8)": dict(hrms=0.6e-6, rms_slope=1.3, tripp=0.125),
-                 "cylinder 1 (gamma 8)": dict(hrms=0.6e-6, rms_slope=1.3, tripp=8.0)}
+    cord = dict(CORD, tau1=TAU1)
+    cylinders = {"cylinder 3 (isotropic)": CYLINDER_3, "cylinder 2 (gamma 1/8)": CYLINDER_2,
+                 "cylinder 1 (gamma 8)": dict(CYLINDER_2, tripp=8.0)}
     for name, kw in cylinders.items():
-        for F in (31.1, 93.3, 155.5):
-            sets.append((f"experiment {name}, {F:g} N", dict(q0=2e3, qr=2e5, hurst=0.8, **kw),
-                         dict(cord, load=F / 0.040), "B"))
+        for F in LOADS_N:
+            sets.append((f"experiment {name}, {F:g} N", dict(SPECTRUM, **kw), dict(cord, load=F / LENGTH), "B"))
     return sets
 
 

@@ -419,7 +419,7 @@ class ReynoldsCell:
 
             self._factor = apply
         elif method == "direct":
-            self._factor = spla.splu(self.A.tocsc(), permc_spec="MMD_AT_PLUS_A")
+            self._factor = spla.splu(self.A.tocsc(), permc_spec="MMD_AT_PLUS_A").solve
         else:
             import pyamg
 
@@ -427,7 +427,7 @@ class ReynoldsCell:
 
     def _solve(self, rhs):
         """Solve A X = B for the columns of ``rhs`` (m, k) at once; returns (X, max relative residual,
-        iterations per column).  A factor is applied to all columns together (one sweep through L)."""
+        iterations per column).  The factor is applied to all unconverged columns in one call."""
         m, k = rhs.shape
         if m == 0:  # every fluid component is a single pinned cell: nothing to solve
             self.method = getattr(self, "method", "none")
@@ -460,7 +460,7 @@ class ReynoldsCell:
                             stalled = True
                         prev[c] = rc
             elif self.method == "direct":
-                x[:, live] = self._factor.solve(np.ascontiguousarray(rhs[:, live]))
+                x[:, live] = self._factor(np.ascontiguousarray(rhs[:, live]))
                 stalled = True  # one-shot factorised solve: judged by its backward error below
             else:
                 for c in np.nonzero(live)[0]:

@@ -30,6 +30,8 @@ from threadpoolctl import threadpool_limits
 from homog import _validate as V
 from homog.errors import NoConvergence
 
+from .ehl import martin_film
+
 __all__ = ["LineContact", "LineContactResult", "SealedTransition", "hertz_line", "stribeck_table"]
 
 
@@ -214,7 +216,7 @@ class LineContact:
 
     # ------------------------------------------------------------------ mesh and scales
     def _setup(self, speed):
-        h_martin = 4.895 * self.eta * (speed / 2) * self.R / self.w
+        h_martin = martin_film(load=self.w, radius=self.R, eta=self.eta, speed=speed)
         ell = max(self.a_hertz, math.sqrt(2 * self.R * h_martin) * 1.5)
         Ep = 2 * self.E_r
         Ud, Wd = self.eta * speed / 2 / (Ep * self.R), self.w / (Ep * self.R)
@@ -383,7 +385,7 @@ class LineContact:
         W^-0.2) smooth films, plus h_rms on rough surfaces."""
         Ep = 2 * self.E_r
         Ud, Wd = self.eta * self._speed / 2 / (Ep * self.R), self.w / (Ep * self.R)
-        h = max(3.0 * self.R * (2 * Ud) ** 0.6 * Wd ** -0.2, 4.895 * self.eta * self._speed / 2 * self.R / self.w)
+        h = max(3.0 * self.R * (2 * Ud) ** 0.6 * Wd ** -0.2, martin_film(load=self.w, radius=self.R, eta=self.eta, speed=self._speed))
         return h + self.hrms
 
     def _initial(self):
