@@ -36,6 +36,39 @@ def fft_pair_floor(shape, repeat=10) -> float:
     return best_of(lambda: [pair() for _ in range(repeat)], 3)[0] / repeat
 
 
+def kernel_floor(solver, result, repeat=10) -> dict:
+    """Time of the element-wise kernels of one plain Polonsky-Keer iteration, called alone on the converged
+    state of ``result`` (its contact set, so the branches see real clustered patches, not a random mask), and
+    of one streaming pass (read one array, write one) for scale: what an iteration costs outside its FFT pair
+    when nothing else runs.  The kernels are the solver's own (homog.contact)."""
+    from homog import contact as C
+
+    p = result.pressure.ravel().copy()
+    u = result.displacement.ravel().copy()
+    h = solver.h.ravel()
+    n = p.size
+    rng = np.random.default_rng(0)
+    t = np.where(p > 0, rng.standard_normal(n), 0.0)
+    r = rng.standard_normal(n)
+    g = np.empty(n)
+    a, b = rng.standard_normal(n), np.empty(n)
+    pw = np.empty(n)
+
+    def kernels():
+        C._gap_pass(u, h, p, g, 1.0, 0.0)
+        C._direction(g, p, t, 0.0, 0.5)
+        C._step_sums(r, g, t, p, 0.0)
+        np.copyto(pw, p)
+        C._update(pw, u, t, r, g, 0.0, 1.0, 0.0)  # tau = 0 on a copy: the state is left as it was
+
+    def stream():
+        np.copyto(b, a)
+    kernels()
+    c = best_of(lambda: [stream() for _ in range(repeat)], 3)[0] / repeat
+    k = best_of(lambda: [kernels() for _ in range(repeat)], 3)[0] / repeat - c  # less the copy of p
+    return dict(kernels_s=k, stream_pass_s=c)
+
+
 def surface(n):
     psd = SelfAffinePSD(q0=2 * math.pi * 2, qr=2 * math.pi * 8, q1=2 * math.pi * n / 8, hurst=0.8, hrms=1e-2)
     return generate_surface(psd, (n, n), (1.0, 1.0), seed=7)
@@ -96,16 +129,28 @@ def run(sizes=None):
         solver.solve(pressure=P)  # JIT and FFTW planning warm-up (not timed)
         t_ours, r = best_of(lambda: solver.solve(pressure=P), 2 if n <= 1024 else 1)
         floor = fft_pair_floor((n, n))
+        kf = kernel_floor(solver, r)
         row = dict(n=n, ours_s=t_ours, iterations=r.iterations, fft_pairs=r.fft_pairs,
                    ms_per_it=1e3 * t_ours / r.iterations, pair_ms=1e3 * floor,
-                   it_over_pair=t_ours / r.iterations / floor, area=r.area_fraction, mean_gap=r.mean_gap)
+                   it_over_pair=t_ours / r.iterations / floor, area=r.area_fraction, mean_gap=r.mean_gap,
+                   kernels_ms=1e3 * kf["kernels_s"], stream_pass_ms=1e3 * kf["stream_pass_s"])
         # the same solver without its preconditioner (plain Polonsky-Keer), same run: what the preconditioner buys
         plain = ContactSolver(s.heights, s.size, E_r=1.0, tol=TOL, precondition=False)
         t_plain, rp = best_of(lambda: plain.solve(pressure=P), 1)
         row.update(plain_s=t_plain, plain_iterations=rp.iterations, plain_over_ours=t_plain / t_ours,
                    plain_it_over_pair=t_plain / rp.iterations / floor)
+        extra = rp.fft_pairs / rp.iterations - 1.0  # exact displacement recomputes per iteration (plain PK)
+        row.update(plain_recompute_pairs_per_it=extra,
+                   plain_floor_pairs=1.0 + extra + kf["kernels_s"] / floor)
         print(f"      plain PK: {t_plain:.2f} s, {rp.iterations} it ({row['plain_it_over_pair']:.2f} pairs/it), "
               f"plain/ours = {t_plain / t_ours:.2f}", flush=True)
+        # what one plain iteration costs when each part runs alone: the FFT pair, the recomputes (in pairs), and
+        # the four element-wise kernels (timed alone, in streaming passes): the 1.5-pair target needs the kernels
+        # and recomputes together under half a pair
+        print(f"      floor of a plain iteration: 1 pair + {extra:.2f} pairs of recomputes + kernels "
+              f"{row['kernels_ms']:.2f} ms ({row['kernels_ms'] / row['pair_ms']:.2f} pairs, "
+              f"{row['kernels_ms'] / row['stream_pass_ms']:.1f} streaming passes of {row['stream_pass_ms']:.2f} ms) "
+              f"= {row['plain_floor_pairs']:.2f} pairs", flush=True)
         if have_tamaas:
             t_tm, a_tm, u_tm = tamaas_solve(s, P, TOL)
             row.update(tamaas_s=t_tm, ratio=t_ours / t_tm, dA=abs(a_tm / r.area_fraction - 1),
@@ -133,22 +178,35 @@ def run(sizes=None):
     solver.solve(pressure=ps[0])
 
     def warm():
-        prev = None
+        prev, out = None, []
         for p in ps:
             prev = solver.solve(pressure=p, initial=None if prev is None else prev.pressure)
+            out.append(prev)
+        return out
 
     def cold():
-        for p in ps:
-            solver.solve(pressure=p)
-    t_warm, _ = best_of(warm, 1)
-    t_cold, _ = best_of(cold, 1)
+        return [solver.solve(pressure=p) for p in ps]
+    t_warm, rw = best_of(warm, 1)
+    t_cold, rc = best_of(cold, 1)
     print(f"load path, 20 steps at {n}^2: warm {t_warm:.2f} s, cold {t_cold:.2f} s, cold/warm = {t_cold / t_warm:.2f}")
+    # A Krylov solve that contracts its residual at a fixed rate needs iterations ~ ln(r0 / tol): a warm start
+    # only shortens that logarithm.  The initial residuals of this very run say how much there is to shorten
+    e_cold = sum(math.log(r.history[0] / TOL) for r in rc)
+    e_warm = sum(math.log(max(r.history[0], TOL) / TOL) for r in rw)
+    it_c, it_w = sum(r.iterations for r in rc), sum(r.iterations for r in rw)
+    r0_c, r0_w = (math.exp(e / len(ps)) * TOL for e in (e_cold, e_warm))
+    print(f"    iterations cold {it_c}, warm {it_w} ({it_c / it_w:.2f}x); initial residual (geometric mean, / h_rms): "
+          f"cold {r0_c:.2g}, warm {r0_w:.2g} (load steps of {ps[1] / ps[0] - 1:.0%}); at a fixed contraction rate "
+          f"3x fewer iterations needs warm starts within ~tol^(2/3) r0_cold = {TOL ** (2 / 3) * r0_c:.1g}")
     solver = ContactSolver(s.heights, s.size, E_r=1.0, tol=TOL, precondition=False)
     t_warm_plain, _ = best_of(warm, 1)
     print(f"    the same warm path with plain PK: {t_warm_plain:.2f} s, plain/ours = {t_warm_plain / t_warm:.2f}")
     tol_rows = tolerance_sweep(n, have_tamaas=have_tamaas, have_cm=have_cm)
     path = save("contact", dict(sizes=rows, load_path=dict(n=n, warm_s=t_warm, cold_s=t_cold, warm_plain_s=t_warm_plain,
-                                                           speedup=t_cold / t_warm), tolerance=tol_rows))
+                                                           speedup=t_cold / t_warm, iterations_cold=it_c,
+                                                           iterations_warm=it_w, efolds_cold=e_cold,
+                                                           efolds_warm=e_warm, r0_cold=r0_c, r0_warm=r0_w),
+                                tolerance=tol_rows))
     print(f"-> {path}")
     return rows
 

@@ -8,7 +8,10 @@ Gaps below 1e-3 h_rms are set to contact in the field handed to both codes, so t
 A second part times factor tables of 1 .. 16 realizations against their sampling error (the statistical error
 bar against cost).
 
-Run: ``python -m benchmarks reynolds`` (sizes via BENCH_REYNOLDS_SIZES=128,256,512,1024).
+Run: ``python -m benchmarks reynolds`` (sizes via BENCH_REYNOLDS_SIZES=128,256,512,1024; the band limit is
+resolved on the coarsest of them unless BENCH_REYNOLDS_BAND=N names another grid; BENCH_REYNOLDS_PEERS=0 skips
+cholespy and ReynoldsFlow, e.g. ``BENCH_REYNOLDS_SIZES=2048,4096 BENCH_REYNOLDS_BAND=128
+BENCH_REYNOLDS_PEERS=0`` for the 4096^2 point, which peaks at 18 GB).
 """
 from __future__ import annotations
 
@@ -28,10 +31,14 @@ from ._record import save
 def run(sizes=None):
     sizes = sizes or [int(v) for v in os.environ.get("BENCH_REYNOLDS_SIZES", "128,256,512,1024").split(",")]
     nmax = max(sizes)
-    psd = SelfAffinePSD(q0=2 * math.pi * 2, qr=2 * math.pi * 4, q1=2 * math.pi * min(sizes) / 4, hurst=0.8,
+    band = int(os.environ.get("BENCH_REYNOLDS_BAND", min(sizes)))
+    peers = os.environ.get("BENCH_REYNOLDS_PEERS", "1") != "0"
+    psd = SelfAffinePSD(q0=2 * math.pi * 2, qr=2 * math.pi * 4, q1=2 * math.pi * band / 4, hurst=0.8,
                         hrms=1e-2)
     fine = generate_surface(psd, (nmax, nmax), (1.0, 1.0), seed=11)
     try:
+        if not peers:
+            raise ImportError("BENCH_REYNOLDS_PEERS=0")
         from reynoldsflow import transport as rf
 
         rf.set_verbosity("error") if hasattr(rf, "set_verbosity") else None
@@ -51,7 +58,7 @@ def run(sizes=None):
         f = cell_factors(gap, (1.0, 1.0), hrms=psd.hrms, gap_cutoff=0.0)
         total = time.perf_counter() - t
         alt = None
-        if f.solver == "cholmod":  # the same gap through cholespy's CHOLMOD (reference BLAS), same run
+        if f.solver == "cholmod" and peers:  # the same gap through cholespy's CHOLMOD (reference BLAS), same run
             t = time.perf_counter()
             g = cell_factors(gap, (1.0, 1.0), hrms=psd.hrms, gap_cutoff=0.0, solver="cholesky")
             alt = dict(total_s=time.perf_counter() - t, setup_s=g.timings["setup"],
@@ -84,7 +91,9 @@ def run(sizes=None):
         e = abs(row["phi_p"] / ref["phi_p"] - 1)
         row["phi_p_err_vs_finest"] = e
         print(f"  N = {row['n']:5d}: {row['setup_s'] + row['solve_s']:7.3f} s, |phi_p/phi_p(N={ref['n']}) - 1| = {e:.2e}")
-    if rf is None:
+    if not peers:
+        print("peers skipped (BENCH_REYNOLDS_PEERS=0)")
+    elif rf is None:
         print("ReynoldsFlow not installed: pip install 'homog[peers]' for the peer comparison")
     real = realizations_sweep(psd)
     path = save("reynolds", dict(grids=rows, realizations=real))
