@@ -57,6 +57,11 @@ def run(sizes=None):
         t = time.perf_counter()
         f = cell_factors(gap, (1.0, 1.0), hrms=psd.hrms, gap_cutoff=0.0)
         total = time.perf_counter() - t
+        # the same gap again in this process: a factor table's later loads, without the first touch of the
+        # factor's memory (slow on virtual machines: 1.5 GB took 2.5 s here)
+        t = time.perf_counter()
+        cell_factors(gap, (1.0, 1.0), hrms=psd.hrms, gap_cutoff=0.0)
+        again = time.perf_counter() - t
         alt = None
         if f.solver == "cholmod" and peers:  # the same gap through cholespy's CHOLMOD (reference BLAS), same run
             t = time.perf_counter()
@@ -66,7 +71,7 @@ def run(sizes=None):
         recip = abs(f.phi_s - f.mean_gap / f.hrms * (f.phi_fp - 1)) / abs(f.phi_s)
         row = dict(n=n, area=r.area_fraction, setup_s=f.timings["setup"], solve_s=total - f.timings["setup"],
                    per_problem_s=total / 4, residual=f.residual, mass=f.mass_residual, phi_p=f.phi_p[0, 0],
-                   phi_s=f.phi_s, solver=f.solver, reciprocity_err=recip, total_s=total)
+                   phi_s=f.phi_s, solver=f.solver, reciprocity_err=recip, total_s=total, again_s=again)
         if alt is not None:
             row["cholespy"] = alt
         if rf is not None:
@@ -82,7 +87,7 @@ def run(sizes=None):
               f"{f.residual:9.1e} {f.mass_residual:8.1e} {f.phi_p[0, 0]:9.5f} {row.get('rf_s', float('nan')):7.2f} "
               f"{row.get('rf_rel_diff', float('nan')):14.2e} {recip:9.1e}", flush=True)
         if alt is not None:
-            print(f"      {f.solver}: {total:.3f} s for all problems; cholespy (reference BLAS): {alt['total_s']:.3f} s "
+            print(f"      {f.solver}: {total:.3f} s for all problems ({again:.3f} s again); cholespy (reference BLAS): {alt['total_s']:.3f} s "
                   f"(setup {alt['setup_s']:.3f} s), cholespy/ours = {alt['total_s'] / total:.2f}, "
                   f"|dphi_p|/phi_p = {alt['phi_p_rel_diff']:.1e}", flush=True)
     ref = rows[-1]

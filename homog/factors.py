@@ -405,14 +405,17 @@ def _surface_table(s, xs, *, E_r, rigid, case, gap_cutoff, contact_tol, directio
             rows.append(_row(f, float("nan")))
     else:
         solver = ContactSolver(s.heights, s.size, E_r=E_r, tol=contact_tol)
-        prev = None
+        prev, order = None, None
         for i, p in enumerate(xs):
             r = solver.solve(pressure=p, initial=None if prev is None else prev.pressure)
             if r.area_fraction >= 1.0:
                 raise ValueError(f"pressures[{i}] = {p:.4g} Pa gives complete contact (no fluid left); use "
                                  f"pressures below {float(solver.full_contact_pressure(0.0).max()):.4g} Pa")
             prev = r
-            f = cell_factors(r, hrms=s.hrms(), case=case, gap_cutoff=gap_cutoff, directions=directions)
+            # the previous load's elimination order: the fluid set only shrinks along the path
+            f = cell_factors(r, hrms=s.hrms(), case=case, gap_cutoff=gap_cutoff, directions=directions,
+                             ordering=order)
+            order = f.ordering
             rows.append(_row(f, p))
             if progress is not None:
                 progress(i)

@@ -215,6 +215,81 @@ def test_factorisations_agree_on_a_contact_gap():
             assert getattr(f, name) == pytest.approx(getattr(ref, name), rel=1e-8)
 
 
+def test_cholmod_binding_against_cvxopts_interface(monkeypatch):
+    # homog._cholmod calls the CHOLMOD inside cvxopt's wheel directly (all right-hand sides in one call); with the
+    # binding switched off the same factorisation runs through cvxopt's own interface.  Same library, same
+    # ordering and refinement: the factors agree to the refinement tolerance (1e-10, amplified by u^3 contrast)
+    pytest.importorskip("cvxopt")
+    from homog import SelfAffinePSD, _cholmod, generate_surface, solve_contact
+
+    if not _cholmod.available():
+        pytest.skip("cvxopt's CHOLMOD does not have the layout the binding writes into")
+    psd = SelfAffinePSD(q0=2 * np.pi, qr=4 * np.pi, q1=2 * np.pi * 16, hurst=0.8, hrms=1e-2)
+    s = generate_surface(psd, (64, 64), (1.0, 1.0), seed=5)
+    r = solve_contact(s, E_r=1.0, pressure=0.1 * psd.rms_slope)
+    direct = cell_factors(r, hrms=psd.hrms, solver="cholmod")
+    monkeypatch.setattr(_cholmod, "available", lambda: False)
+    api = cell_factors(r, hrms=psd.hrms, solver="cholmod")
+    np.testing.assert_allclose(direct.phi_p, api.phi_p, rtol=1e-8, atol=1e-12)
+    for name in ("phi_s", "phi_fs", "phi_fp", "phi_f"):
+        assert getattr(direct, name) == pytest.approx(getattr(api, name), rel=1e-8)
+
+
+def test_reused_elimination_order_gives_the_same_factors():
+    # along a load path the previous load's elimination order is reused (ReynoldsCell._restricted_ordering);
+    # the factorisation is then a different but exact one, so the factors agree with a fresh AMD to the
+    # refinement tolerance (1e-10, amplified by the u^3 contrast: 1e-8 allowed)
+    pytest.importorskip("cvxopt")
+    from homog import SelfAffinePSD, _cholmod, generate_surface
+    from homog.contact import ContactSolver
+
+    if not _cholmod.available():
+        pytest.skip("cvxopt's CHOLMOD does not have the layout the binding writes into")
+    psd = SelfAffinePSD(q0=2 * np.pi, qr=4 * np.pi, q1=2 * np.pi * 16, hurst=0.8, hrms=1e-2)
+    s = generate_surface(psd, (96, 64), (1.5, 1.0), seed=4)
+    solver = ContactSolver(s.heights, s.size, E_r=1.0)
+    r1 = solver.solve(pressure=0.05 * psd.rms_slope)
+    r2 = solver.solve(pressure=0.12 * psd.rms_slope, initial=r1.pressure)
+    f1 = cell_factors(r1, hrms=psd.hrms)
+    cells = np.sort(f1.ordering)
+    assert f1.ordering.size == cells.size and np.array_equal(cells, np.unique(f1.ordering))
+    assert np.all(r1.gap.ravel()[cells] >= 1e-3 * psd.hrms)  # only fluid cells are unknowns
+    from homog.reynolds import ReynoldsCell
+
+    cell = ReynoldsCell(r2.gap, r2.size, gap_cutoff=1e-3 * psd.hrms, ordering=f1.ordering)
+    assert cell._restricted_ordering(np.nonzero(cell._active)[0]) is not None  # the hint is taken, not AMD
+    fresh = cell_factors(r2, hrms=psd.hrms)
+    reused = cell_factors(r2, hrms=psd.hrms, ordering=f1.ordering)
+    np.testing.assert_allclose(reused.phi_p, fresh.phi_p, rtol=1e-8, atol=1e-12)
+    for name in ("phi_s", "phi_fs", "phi_fp", "phi_f"):
+        assert getattr(reused, name) == pytest.approx(getattr(fresh, name), rel=1e-8)
+    with pytest.raises(ValueError, match="ordering"):
+        cell_factors(r2, hrms=psd.hrms, ordering=np.array([0, 96 * 64]))
+
+
+def test_cholmod_binding_solves_many_columns_and_reports_breakdown():
+    # a 2D periodic Laplacian plus a unit diagonal: SPD, so CHOLMOD's solution must reproduce each column of B to
+    # round-off (|r|/|b| ~ 1e-15 for this well-conditioned matrix); an indefinite matrix must raise, not return
+    import scipy.sparse as sp
+
+    pytest.importorskip("cvxopt")
+    from homog import _cholmod
+
+    if not _cholmod.available():
+        pytest.skip("cvxopt's CHOLMOD does not have the layout the binding writes into")
+    n = 24
+    D = sp.diags([np.full(n, 2.0), np.full(n - 1, -1.0), np.full(n - 1, -1.0)], [0, -1, 1], format="lil")
+    D[0, n - 1] = D[n - 1, 0] = -1.0
+    eye = sp.identity(n)
+    A = (sp.kron(D, eye) + sp.kron(eye, D) + sp.identity(n * n)).tocsr()
+    B = np.random.default_rng(1).standard_normal((n * n, 5))
+    X = _cholmod.CholmodFactor(A).solve(B)
+    assert X.shape == B.shape and X.flags.c_contiguous
+    assert np.linalg.norm(A @ X - B, axis=0).max() <= 1e-13 * np.linalg.norm(B, axis=0).min()
+    with pytest.raises(ArithmeticError):
+        _cholmod.CholmodFactor((A - 3.0 * sp.identity(n * n)).tocsr())
+
+
 @pytest.mark.parametrize("solver", ["cholmod", "cholesky"])
 def test_cholesky_breakdown_falls_back_to_lu(solver):
     # gaps over nine decades (u^3 contrast 1e27, no cutoff): float64 Cholesky meets a non-positive pivot in
