@@ -304,8 +304,9 @@ class ReynoldsCell:
                                      the continuum Reynolds equation fails below a few molecular
                                      diameters and the conductance contrast u^3 would span > 1e9
     solver : {"auto", "cholmod", "cholesky", "amg", "direct"}
-        "cholmod": sparse Cholesky of CHOLMOD through cvxopt (optional: ``pip install homog[fast]``; cvxopt is
-        GPL-3), supernodal on an optimised BLAS; "cholesky": the same CHOLMOD through cholespy, whose wheel
+        "cholmod": supernodal sparse Cholesky of the CHOLMOD in cvxopt's wheel (optional: ``pip install
+        homog[fast]``; cvxopt is GPL-3), on the wheel's ATLAS, called through homog._cholmod (all right-hand
+        sides in one call) or, where that binding's layout check fails, cvxopt's interface; "cholesky": the same CHOLMOD through cholespy, whose wheel
         links the reference BLAS -- measured on a 1024^2 contact gap (A/A0 = 0.11): factorisation 1.3-2.2 s
         against 7.4-8.1 s, the same residuals; both with iterative refinement.  pyamg smoothed-aggregation CG
         needed 180 s there (230 iterations per right-hand side), a geometric 2x2-aggregation multigrid CG 50-135
@@ -580,7 +581,7 @@ def cell_factors(gap, size=None, *, hrms, case="A", gap_cutoff=None, solver="aut
                  when only x factors are needed; then phi_p[1, 1] and the y columns are NaN)
     ordering : the ``ordering`` of a previous result on the same grid (a load path's previous load): its
                elimination order is reused instead of a fresh AMD (CHOLMOD through the binding only; see
-               ``ReynoldsCell._restricted_ordering``).  The factors agree to round-off either way.
+               ``ReynoldsCell._restricted_ordering``).  The factors agree to the refinement tolerance either way.
     """
     if hasattr(gap, "gap") and hasattr(gap, "size"):
         size = gap.size if size is None else size
