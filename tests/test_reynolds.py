@@ -215,15 +215,24 @@ def test_factorisations_agree_on_a_contact_gap():
             assert getattr(f, name) == pytest.approx(getattr(ref, name), rel=1e-8)
 
 
+def _cholmod_binding():
+    """homog._cholmod where cvxopt is installed (the test extra installs it) and its CHOLMOD has the struct layout
+    the binding writes into; otherwise the test is skipped (the solver then uses cvxopt's own interface)."""
+    pytest.importorskip("cvxopt")
+    from homog import _cholmod
+
+    if not _cholmod.available():
+        pytest.skip("cvxopt's CHOLMOD does not have the layout the binding writes into")
+    return _cholmod
+
+
 def test_cholmod_binding_against_cvxopts_interface(monkeypatch):
     # homog._cholmod calls the CHOLMOD inside cvxopt's wheel directly (all right-hand sides in one call); with the
     # binding switched off the same factorisation runs through cvxopt's own interface.  Same library, same
     # ordering and refinement: the factors agree to the refinement tolerance (1e-10, amplified by u^3 contrast)
-    pytest.importorskip("cvxopt")
-    from homog import SelfAffinePSD, _cholmod, generate_surface, solve_contact
+    _cholmod = _cholmod_binding()
+    from homog import SelfAffinePSD, generate_surface, solve_contact
 
-    if not _cholmod.available():
-        pytest.skip("cvxopt's CHOLMOD does not have the layout the binding writes into")
     psd = SelfAffinePSD(q0=2 * np.pi, qr=4 * np.pi, q1=2 * np.pi * 16, hurst=0.8, hrms=1e-2)
     s = generate_surface(psd, (64, 64), (1.0, 1.0), seed=5)
     r = solve_contact(s, E_r=1.0, pressure=0.1 * psd.rms_slope)
@@ -239,12 +248,10 @@ def test_reused_elimination_order_gives_the_same_factors():
     # along a load path the previous load's elimination order is reused (ReynoldsCell._restricted_ordering);
     # the factorisation is then a different but exact one, so the factors agree with a fresh AMD to the
     # refinement tolerance (1e-10, amplified by the u^3 contrast: 1e-8 allowed)
-    pytest.importorskip("cvxopt")
-    from homog import SelfAffinePSD, _cholmod, generate_surface
+    _cholmod_binding()
+    from homog import SelfAffinePSD, generate_surface
     from homog.contact import ContactSolver
 
-    if not _cholmod.available():
-        pytest.skip("cvxopt's CHOLMOD does not have the layout the binding writes into")
     psd = SelfAffinePSD(q0=2 * np.pi, qr=4 * np.pi, q1=2 * np.pi * 16, hurst=0.8, hrms=1e-2)
     s = generate_surface(psd, (96, 64), (1.5, 1.0), seed=4)
     solver = ContactSolver(s.heights, s.size, E_r=1.0)
@@ -272,11 +279,7 @@ def test_cholmod_binding_solves_many_columns_and_reports_breakdown():
     # round-off (|r|/|b| ~ 1e-15 for this well-conditioned matrix); an indefinite matrix must raise, not return
     import scipy.sparse as sp
 
-    pytest.importorskip("cvxopt")
-    from homog import _cholmod
-
-    if not _cholmod.available():
-        pytest.skip("cvxopt's CHOLMOD does not have the layout the binding writes into")
+    _cholmod = _cholmod_binding()
     n = 24
     D = sp.diags([np.full(n, 2.0), np.full(n - 1, -1.0), np.full(n - 1, -1.0)], [0, -1, 1], format="lil")
     D[0, n - 1] = D[n - 1, 0] = -1.0
