@@ -86,10 +86,11 @@ def run(sizes=None):
         print(f"{n:5d} {r.area_fraction:9.4f} {row['setup_s']:9.3f} {row['solve_s']:12.3f} {row['per_problem_s']:11.3f} "
               f"{f.residual:9.1e} {f.mass_residual:8.1e} {f.phi_p[0, 0]:9.5f} {row.get('rf_s', float('nan')):7.2f} "
               f"{row.get('rf_rel_diff', float('nan')):14.2e} {recip:9.1e}", flush=True)
+        line = f"      {f.solver}: {total:.3f} s for all problems ({again:.3f} s again)"
         if alt is not None:
-            print(f"      {f.solver}: {total:.3f} s for all problems ({again:.3f} s again); cholespy (reference BLAS): {alt['total_s']:.3f} s "
-                  f"(setup {alt['setup_s']:.3f} s), cholespy/ours = {alt['total_s'] / total:.2f}, "
-                  f"|dphi_p|/phi_p = {alt['phi_p_rel_diff']:.1e}", flush=True)
+            line += (f"; cholespy (reference BLAS): {alt['total_s']:.3f} s (setup {alt['setup_s']:.3f} s), "
+                     f"cholespy/ours = {alt['total_s'] / total:.2f}, |dphi_p|/phi_p = {alt['phi_p_rel_diff']:.1e}")
+        print(line, flush=True)
     ref = rows[-1]
     print("time against error (reference: the finest grid):")
     for row in rows[:-1]:

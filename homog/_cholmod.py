@@ -6,10 +6,10 @@ symmetric matrix is its CSC, and CHOLMOD reads only the lower triangle -- and so
 one sweep.  Measured on a 1024^2 contact gap (A/A0 = 0.11, one core): the four solves take 0.23 s instead of
 0.48-0.58 s, analysis and factorisation 1.8 s instead of 2.0-2.4 s.
 
-Only three fields of ``cholmod_common`` are touched (``supernodal``, ``print`` and, read back, the defaults
-around them).  Their offsets are those of CHOLMOD 3.x; :func:`available` checks that ``cholmod_l_start`` wrote
-the documented defaults there before anything is set, and reports the binding unavailable otherwise, so the
-caller falls back to cvxopt's interface rather than write into the wrong field.
+Three fields of ``cholmod_common`` are written: ``supernodal``, ``print`` and, for a given ordering,
+``nmethods``.  Their offsets are those of CHOLMOD 3.x; :func:`available` first checks that ``cholmod_l_start``
+wrote the documented defaults at and around them, and reports the binding unavailable otherwise, so the caller
+falls back to cvxopt's interface rather than write into the wrong field.
 """
 from __future__ import annotations
 
@@ -26,15 +26,14 @@ __all__ = ["available", "CholmodFactor"]
 _LONG, _REAL, _DOUBLE = 2, 1, 0  # CHOLMOD itype / xtype / dtype codes
 _SUPERNODAL = 2
 _COMMON_BYTES = 1 << 16  # larger than sizeof(cholmod_common) of any CHOLMOD 3.x (about 2.5 kB)
-# offset, struct format, default written by cholmod_l_start: the leading fields of cholmod_common in
-# CHOLMOD 3.x's cholmod_core.h (dbound, grow0, grow1, grow2, maxrank, supernodal_switch, supernodal, zrelax,
-# nrelax, print)
+# offset, struct format, default written by cholmod_l_start, in CHOLMOD 3.x's cholmod_core.h: the leading
+# fields of cholmod_common (dbound, grow0, grow1, grow2, maxrank, supernodal_switch, supernodal, zrelax, nrelax,
+# print), then method[0], which follows nmethods, current and selected and so pins nmethods' offset
+# (prune_dense 10, prune_dense2 -1, nd_oksep 1, nd_small 200, ordering CHOLMOD_GIVEN = 1)
 _DEFAULTS = ((0, "d", 0.0), (8, "d", 1.2), (16, "d", 1.2), (24, "Q", 5), (32, "Q", 8), (40, "d", 40.0),
-             (48, "i", 1), (80, "ddd", (0.8, 0.1, 0.05)), (104, "QQQ", (4, 16, 48)), (144, "i", 3))
+             (48, "i", 1), (80, "ddd", (0.8, 0.1, 0.05)), (104, "QQQ", (4, 16, 48)), (144, "i", 3),
+             (200, "ddd", (10.0, -1.0, 1.0)), (256, "Q", 200), (316, "i", 1))
 _OFF_SUPERNODAL, _OFF_PRINT, _OFF_NMETHODS = 48, 144, 168
-# method[0] follows nmethods, current and selected: its documented defaults pin the offset of nmethods
-# (prune_dense 10, prune_dense2 -1, nd_oksep 1, nd_small 200; ordering CHOLMOD_GIVEN = 1)
-_DEFAULTS += ((200, "ddd", (10.0, -1.0, 1.0)), (256, "Q", 200), (316, "i", 1))
 _OFF_FACTOR_PERM = 16  # cholmod_factor: n, minor, Perm, ...
 
 
