@@ -507,7 +507,8 @@ class ReynoldsCell:
                     x[:, c] = self._amg.solve(rhs[:, c], tol=self.tol, accel="cg", maxiter=self.max_iter,
                                               residuals=res)
                     its[c] = len(res) - 1
-        r = rhs - self.A @ x
+        if self.method not in ("cholmod", "cholesky"):  # the refinement loop above kept r = rhs - A x
+            r = rhs - self.A @ x
         rr = np.linalg.norm(r, axis=0) / np.where(nb > 0, nb, 1.0)
         rr = float(rr.max()) if k else 0.0
         if not rr <= 10 * self.tol:
@@ -516,7 +517,9 @@ class ReynoldsCell:
             # however long it is refined.  Accept it when the componentwise backward error
             # max |r| / (|A| |x| + |b|) is at round-off (measured 3e-16 there): x is then the exact solution of a
             # problem perturbed by that relative amount in its data (Oettli-Prager)
-            den = abs(self.A) @ np.abs(x) + np.abs(rhs)
+            # |A| = 2 diag(A) - A: a positive diagonal and non-positive couplings (transmissibilities >= 0)
+            ax = np.abs(x)
+            den = 2 * self.A.diagonal()[:, None] * ax - self.A @ ax + np.abs(rhs)
             with np.errstate(invalid="ignore", divide="ignore"):
                 berr = float(np.nanmax(np.where(den > 0, np.abs(r) / den, 0.0))) if r.size else 0.0
             if not (stalled and berr <= 1e-12):
