@@ -123,19 +123,41 @@ def patir_cheng_pressure(H, *, tripp=1.0):
     return 1 - C * np.exp(-r * H) if key <= 1 else 1 + C * H ** (-r)
 
 
-def exponential_acf_heights(shape, size, *, correlation_length, seed):
+def exponential_acf_heights(shape, size, *, correlation_length, seed, discretisation="truncated"):
     """Gaussian random heights with the isotropic exponential autocorrelation <z(0) z(r)> = exp(-r / xi): the
     surface class of Patir & Cheng's flow-factor fits.  Zero mean, unit rms (scale by sigma), periodic.
 
-    PSD C(q) = xi^2 / (2 pi) (1 + q^2 xi^2)^(-3/2); complex Gaussian amplitudes from
-    ``numpy.random.default_rng(seed)`` (bit-for-bit reproducible).  The spectrum falls as q^-3 without a
-    smallest scale, so the sampled surface, and any flow factor of it, depends on the points per xi."""
+    The class has no smallest scale (its PSD falls as q^-3), so a sampled surface, and any flow factor of it,
+    depends on the points per xi and on how the continuum is put on the grid (``discretisation``):
+
+    * ``"truncated"``: the continuum PSD C(q) = xi^2 / (2 pi) (1 + q^2 xi^2)^(-3/2) at the grid's wavevectors,
+      the power beyond Nyquist dropped (the grid ACF is smoother than exp(-r/xi) at the first lags);
+    * ``"lattice"``: the ACF exp(-r/xi) exact at every grid lag (periodic distances), the power beyond
+      Nyquist folded back (aliased), as Patir's (1978) moving-average generator reproduces the ACF at the grid
+      points.  Its spectrum is the DFT of the sampled ACF; it is non-negative because the sampled values of a
+      positive-definite function are a positive-definite sequence (checked to round-off).
+
+    Complex Gaussian amplitudes from ``numpy.random.default_rng(seed)`` (bit-for-bit reproducible; the same
+    seed gives the same phases in both discretisations)."""
     nx, ny = (V.integer("shape[0]", shape[0], lo=2), V.integer("shape[1]", shape[1], lo=2))
     Lx, Ly = V.pair("size", size)
     xi = V.positive("correlation_length", correlation_length)
-    qx, qy = wavevectors((nx, ny), (Lx, Ly), half=False)
-    q2 = qx ** 2 + qy ** 2
-    C = xi ** 2 / (2 * math.pi) * (1 + q2 * xi ** 2) ** -1.5
+    if discretisation == "truncated":
+        qx, qy = wavevectors((nx, ny), (Lx, Ly), half=False)
+        q2 = qx ** 2 + qy ** 2
+        C = xi ** 2 / (2 * math.pi) * (1 + q2 * xi ** 2) ** -1.5
+    elif discretisation == "lattice":
+        ix, iy = np.arange(nx), np.arange(ny)
+        rx = np.minimum(ix, nx - ix) * (Lx / nx)
+        ry = np.minimum(iy, ny - iy) * (Ly / ny)
+        C = np.fft.fft2(np.exp(-np.hypot(rx[:, None], ry[None, :]) / xi)).real
+        if C.min() < -1e-9 * C.max():  # periodisation of a cell of a few xi can break positivity
+            raise ValueError(f"size={size!r}: the periodised exponential ACF is not positive definite on this "
+                             f"grid (spectrum min/max {C.min() / C.max():.2e}); use a cell of many "
+                             f"correlation lengths (correlation_length={xi!r})")
+        C = np.maximum(C, 0.0)
+    else:
+        raise ValueError(f"discretisation={discretisation!r}: must be 'truncated' or 'lattice'")
     C[0, 0] = 0.0
     rng = np.random.default_rng(V.integer("seed", seed, lo=0))
     noise = rng.standard_normal((nx, ny)) + 1j * rng.standard_normal((nx, ny))

@@ -14,6 +14,10 @@ This study keeps 64 correlation lengths per side and samples them with 4, 8 and 
 Writes ``patir_cheng.h5`` (every seed's factors, with provenance), ``patir_cheng.md`` (the table of seed means
 and standard errors) and ``patir_cheng.png``.  About a minute on one core:
 ``python -m studies.patir_cheng --out DIR``.
+
+``--discretisation lattice`` puts the class on the grid as Patir's (1978) generator does, with the ACF exact at
+the grid lags and the power beyond Nyquist aliased, instead of the continuum spectrum truncated at Nyquist
+(``exponential_acf_heights``); its files are ``patir_cheng_lattice.*``.
 """
 from __future__ import annotations
 
@@ -34,6 +38,18 @@ SEPARATIONS = (1.5, 2.0, 3.0, 4.0, 5.0, 6.0, 8.0, 12.0, 16.0)  # nominal h / sig
 SAMPLINGS = ((4, 256, 3), (8, 512, 3), (16, 1024, 2))  # (points per correlation length, grid, seeds)
 
 
+def samplings_of(points) -> tuple:
+    """(points, grid, seeds) for a comma-separated list of points per correlation length (64 per side)."""
+    try:
+        pts = [int(v) for v in str(points).split(",")]
+    except ValueError:
+        raise ValueError(f"points={points!r}: must be comma-separated integers >= 2") from None
+    for v in pts:
+        if not 2 <= v <= 32:
+            raise ValueError(f"points={v}: must be between 2 and 32 points per correlation length")
+    return tuple((v, 64 * v, 3 if v < 16 else 2) for v in pts)
+
+
 def anisotropy_D(z) -> float:
     """<qx^2/q^2> over the sample's own power spectrum (1/2 for an isotropic class, up to sampling)."""
     n0, n1 = z.shape
@@ -44,13 +60,14 @@ def anisotropy_D(z) -> float:
     return float((power * qx ** 2 / q2).sum() / power.sum())
 
 
-def sample(points, n, seeds, separations=SEPARATIONS, log=print) -> dict:
+def sample(points, n, seeds, separations=SEPARATIONS, log=print, discretisation="truncated") -> dict:
     """Factors of every seed at every separation (arrays of shape (seeds, separations))."""
     out = {k: np.empty((seeds, len(separations))) for k in ("phi_x", "Phi_s", "mean_gap")}
     D = np.empty(seeds)
     t0 = time.perf_counter()
     for seed in range(seeds):
-        z = exponential_acf_heights((n, n), (1.0, 1.0), correlation_length=points / n, seed=seed)
+        z = exponential_acf_heights((n, n), (1.0, 1.0), correlation_length=points / n, seed=seed,
+                                    discretisation=discretisation)
         D[seed] = anisotropy_D(z)
         for j, H in enumerate(separations):
             g = np.maximum(H - z, 0.0)
@@ -82,14 +99,17 @@ def summary(r, separations=SEPARATIONS) -> dict:
                 Phi_s_vs_asymptote=ps / asym - 1)
 
 
-def run(out_dir, *, samplings=SAMPLINGS, separations=SEPARATIONS, log=print) -> dict:
+def run(out_dir, *, samplings=SAMPLINGS, separations=SEPARATIONS, log=print, discretisation="truncated") -> dict:
     out_dir = Path(out_dir)
+    stem = file_stem(discretisation)
     res = {}
     for points, n, seeds in samplings:
-        res[points] = dict(n=n, seeds=seeds, raw=sample(points, n, seeds, separations, log=log))
+        res[points] = dict(n=n, seeds=seeds, raw=sample(points, n, seeds, separations, log=log,
+                                                        discretisation=discretisation))
         res[points]["sum"] = summary(res[points]["raw"], separations)
-    with atomic_h5(out_dir / "patir_cheng.h5") as f:
+    with atomic_h5(out_dir / f"{stem}.h5") as f:
         f.attrs["study"] = "patir_cheng"
+        f.attrs["discretisation"] = discretisation
         f.attrs["provenance"] = json.dumps(provenance())
         f["separations"] = np.asarray(separations)
         for points, r in res.items():
@@ -98,13 +118,24 @@ def run(out_dir, *, samplings=SAMPLINGS, separations=SEPARATIONS, log=print) -> 
             g.attrs["correlation_lengths_per_side"] = r["n"] // points
             for k, v in r["raw"].items():
                 g[k] = v
-    (out_dir / "patir_cheng.md").write_text(table_markdown(res))
-    plot(res, out_dir / "patir_cheng.png")
+    (out_dir / f"{stem}.md").write_text(table_markdown(res, discretisation))
+    plot(res, out_dir / f"{stem}.png", discretisation)
     return res
 
 
-def table_markdown(res) -> str:
+_HOW = {"truncated": "continuum spectrum truncated at Nyquist", "lattice": "ACF exact at the grid lags (aliased)"}
+
+
+def file_stem(discretisation) -> str:
+    """``patir_cheng`` for the default surfaces, ``patir_cheng_<discretisation>`` otherwise."""
+    if discretisation not in _HOW:
+        raise ValueError(f"discretisation={discretisation!r}: must be one of {tuple(_HOW)}")
+    return "patir_cheng" if discretisation == "truncated" else f"patir_cheng_{discretisation}"
+
+
+def table_markdown(res, discretisation="truncated") -> str:
     lines = ["# Rigid-mode flow factors against Patir & Cheng's fits (Gaussian heights, exponential ACF)", "",
+             f"Surfaces: {_HOW[discretisation]}.", "",
              "ours/PC − 1 (seed mean ± standard error); the last rows: Φs against the exact asymptote 3D σ/ū.", ""]
     for name, key in (("pressure flow factor φx", "phi_x"), ("shear flow factor Φs (case B)", "Phi_s")):
         any_sum = next(iter(res.values()))["sum"]
@@ -124,7 +155,7 @@ def table_markdown(res) -> str:
     return "\n".join(lines) + "\n"
 
 
-def plot(res, path):
+def plot(res, path, discretisation="truncated"):
     import matplotlib
 
     matplotlib.use("Agg")
@@ -158,7 +189,8 @@ def plot(res, path):
         a.set_xlabel("h / σ")
         a.grid(alpha=0.3)
         a.legend(fontsize=7)
-    fig.suptitle("Rigid Gaussian surfaces with exponential autocorrelation, 64 correlation lengths per side")
+    fig.suptitle("Rigid Gaussian surfaces with exponential autocorrelation, 64 correlation lengths per side "
+                 f"({_HOW[discretisation]})")
     _save(plt, fig, path)
 
 
@@ -166,9 +198,14 @@ def main(argv=None):
     ap = argparse.ArgumentParser(prog="python -m studies.patir_cheng", description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--out", default="results")
+    ap.add_argument("--discretisation", choices=tuple(_HOW), default="truncated",
+                    help="how the class is put on the grid (default: %(default)s)")
+    ap.add_argument("--points", default="4,8,16",
+                    help="points per correlation length, comma-separated; 64 correlation lengths per side, "
+                         "3 seeds (2 from 16 points on) (default: %(default)s)")
     a = ap.parse_args(argv)
-    run(a.out)
-    print(Path(a.out, "patir_cheng.md").read_text())
+    run(a.out, discretisation=a.discretisation, samplings=samplings_of(a.points))
+    print(Path(a.out, f"{file_stem(a.discretisation)}.md").read_text())
 
 
 if __name__ == "__main__":

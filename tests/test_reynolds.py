@@ -173,6 +173,28 @@ def test_phi_f_converges_with_grid_at_fixed_cutoff():
     assert phi[2] == pytest.approx(2.56, rel=0.02)
 
 
+def test_exponential_acf_heights_lattice_discretisation_has_the_exact_grid_acf():
+    # Patir's generator reproduces the ACF at the grid lags; the "lattice" discretisation does the same through the
+    # DFT of the sampled ACF, the "truncated" one drops the power beyond Nyquist and is smoother at the first lag.
+    # Measured over 20 seeds at 512^2, 4 points per xi (lag 1, each axis): lattice 0.7783 +- 0.0025, truncated
+    # 0.8422 +- 0.0019, exact exp(-1/4) = 0.7788.  The bounds are four of those standard deviations for one
+    # seed's two-axis mean, and the truncated surface's excess (0.064) less eight.
+    from homog.reference import exponential_acf_heights
+
+    exact = np.exp(-1 / 4)
+    lag1 = {}
+    for d in ("lattice", "truncated"):
+        z = exponential_acf_heights((512, 512), (1.0, 1.0), correlation_length=4 / 512, seed=7, discretisation=d)
+        assert z.mean() == pytest.approx(0.0, abs=1e-12) and np.mean(z * z) == pytest.approx(1.0, rel=1e-12)
+        lag1[d] = 0.5 * (np.mean(z * np.roll(z, 1, 0)) + np.mean(z * np.roll(z, 1, 1)))
+    assert abs(lag1["lattice"] - exact) < 0.01
+    assert lag1["truncated"] - exact > 0.045
+    with pytest.raises(ValueError, match="positive definite"):  # a cell of a few xi: periodisation breaks it
+        exponential_acf_heights((32, 32), (1.0, 1.0), correlation_length=1.0, seed=0, discretisation="lattice")
+    with pytest.raises(ValueError, match="discretisation"):
+        exponential_acf_heights((32, 32), (1.0, 1.0), correlation_length=0.1, seed=0, discretisation="spectral")
+
+
 @pytest.mark.slow
 def test_patir_cheng_pressure_fit_on_its_own_surface_class():
     # Patir & Cheng's fit phi_x = 1 - 0.9 exp(-0.56 h/sigma) (gamma = 1) is for rigid Gaussian surfaces with an

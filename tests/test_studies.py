@@ -1,5 +1,6 @@
 import h5py
 import numpy as np
+import pytest
 
 from studies import anisotropy_factors, reference_surfaces
 
@@ -88,3 +89,26 @@ def test_patir_cheng_study_writes_its_table(tmp_path):
     # at h/sigma = 16 the shear factor lies above the exact asymptote 3 D sigma/u by the grid-scale bias of 4
     # points per correlation length: measured +4.3 % here (64^2) and +5.1 % on 256^2; the bound is twice that
     assert 0.0 < res[4]["sum"]["Phi_s_vs_asymptote"][1] < 0.10
+
+
+def test_patir_cheng_study_lattice_surfaces_go_to_their_own_files(tmp_path):
+    from studies import patir_cheng
+
+    patir_cheng.run(tmp_path, samplings=((4, 64, 2),), separations=(3.0,), log=lambda m: None,
+                    discretisation="lattice")
+    assert not (tmp_path / "patir_cheng.h5").exists()
+    with h5py.File(tmp_path / "patir_cheng_lattice.h5") as f:
+        assert f.attrs["discretisation"] == "lattice" and f["points_4/Phi_s"].shape == (2, 1)
+    assert "ACF exact at the grid lags" in (tmp_path / "patir_cheng_lattice.md").read_text()
+    with pytest.raises(ValueError, match="discretisation"):
+        patir_cheng.file_stem("spectral")
+
+
+def test_patir_cheng_points_option_keeps_64_correlation_lengths_per_side():
+    from studies import patir_cheng
+
+    assert patir_cheng.samplings_of("4,8,16") == patir_cheng.SAMPLINGS
+    assert patir_cheng.samplings_of("2") == ((2, 128, 3),)
+    for bad in ("1", "4,x", "64"):
+        with pytest.raises(ValueError, match="points"):
+            patir_cheng.samplings_of(bad)
