@@ -397,7 +397,7 @@ class ReynoldsCell:
         (homog._redblack: the 1024^2 gap's four problems 2.0-2.1 s instead of 2.6-2.8 s) and refine with
         residuals in twice the working precision (``_residual``).  pyamg smoothed-aggregation CG needed 180 s
         there (230 iterations per right-hand side), a geometric 2x2-aggregation multigrid CG 50-135 iterations
-        (2.1-2.9 s per right-hand side; not kept, see the README), and SuperLU 92 s to factorise at 512^2;
+        (2.1-2.9 s per right-hand side; not kept, see docs/reynolds.md), and SuperLU 92 s to factorise at 512^2;
         "amg": pyamg SA-CG; "direct": SuperLU.  "auto" = "cholmod" when cvxopt is importable, else
         "cholesky" when cholespy is, else SuperLU up to 128^2 unknowns and AMG above.
     tol : float                      relative residual of the linear solves (default 1e-10).  The sliding
