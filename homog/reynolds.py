@@ -273,48 +273,81 @@ def _fma(typingctx, a, b, c):
 
 
 @numba.njit(cache=True)
-def _residual(indptr, indices, data, x, b, cols, r):
-    """r[:, c] = b[:, c] - A x[:, c] for the columns c in ``cols``, all in one pass over A (CSR), in twice the
-    working precision and rounded once (compensated dot product, Ogita, Rump & Oishi 2005, SIAM J. Sci. Comput.
-    26: each product split exactly by an FMA, each addition by TwoSum).
+def _residual(kx, ky, wfx, wfy, unknown, x, b, cols, r):
+    """r[:, c] = b[:, c] - L x[:, c] for the columns c in ``cols``, in one pass over the grid, in twice the
+    working precision and rounded once (compensated sums, Ogita, Rump & Oishi 2005, SIAM J. Sci. Comput. 26).
 
-    Why: b - A x cancels.  The pressure of a cell is large next to its differences to the neighbours (the
-    pinned cell sets its level), and the Couette sources are differences of nearly equal face terms, so a
-    float64 residual carries round-off of the size of the residual itself, and refinement driven by it stops
-    with a forward error of kappa * eps.  Measured on a 1024^2 contact gap against a solution refined in
-    double-double: the Couette pressure field off by 1.3e-6 (max, relative), <p du/dx> by 1.4e-6 and phi_fs by
-    2.9e-9 after float64 refinement; with this residual one refinement step leaves 1.1e-14 and two 1.6e-17.
-    It costs 60 ms a pass for four columns against 44 ms in float64.
+    L is the operator in its face form: row i is sum over the faces of cell i of w (x_i - x_j), w = wf k the
+    face transmissibility (as in :func:`_assemble_csr`), x_j = 0 for a pinned neighbour.  Each difference is
+    split exactly by TwoSum, each product by an FMA, each addition by TwoSum.
 
-    Returns, per listed column, sum r^2 and the componentwise backward error max_i |r_i| / (|A| |x| + |b|)_i
+    Why the face form, not the assembled matrix: the matrix's diagonal is the rounded sum of its faces, so its
+    rows do not sum to zero exactly, and a component's constant mode leaks to ground by eps d_i p_i per cell.
+    Next to near-closed throats (conductance 1e-9 of the typical at the gap cutoff) that leak moved the
+    solution with the choice of pinned cell: on a 63 x 27 gap with seven islands, phi_fs was 0.8319628254 or
+    0.8319630452 (2.6e-7 apart) for the same gap rolled by (3, 2) cells, each the exact solution of its
+    assembled matrix (refined in 60-digit arithmetic).  Refined with this residual, the factorised matrix is
+    only the preconditioner, and the solution is that of the exactly singular operator: the rolled gaps agree
+    to round-off.
+
+    Why twice the working precision: b - L x cancels.  The pressure of a cell is large next to its differences
+    to the neighbours (the pinned cell sets its level), and the Couette sources are differences of nearly equal
+    face terms, so a float64 residual carries round-off of the size of the residual itself, and refinement
+    driven by it stops with a forward error of kappa * eps.  Measured on a 1024^2 contact gap against a
+    solution refined in double-double: the Couette pressure field off by 1.3e-6 (max, relative), <p du/dx> by
+    1.4e-6 and phi_fs by 2.9e-9 after float64 refinement; with a compensated residual one refinement step
+    leaves 1.1e-14 and two 1.6e-17.
+
+    Returns, per listed column, sum r^2 and the componentwise backward error max_i |r_i| / (|L| |x| + |b|)_i
     (Oettli-Prager) from the same pass."""
-    m = indptr.size - 1
+    nx, ny = kx.shape
     nc = cols.size
     ss = np.zeros(nc)
     be = np.zeros(nc)
-    for i in range(m):
-        for q in range(nc):
-            c = cols[q]
-            s = b[i, c]
-            err = 0.0
-            den = abs(s)
-            for k in range(indptr[i], indptr[i + 1]):
-                a = -data[k]
-                xv = x[indices[k], c]
-                p = a * xv
-                pe = _fma(a, xv, -p)  # a xv = p + pe exactly
-                t = s + p
-                z = t - s
-                err += ((s - (t - z)) + (p - z)) + pe  # s + p = t + (that) exactly (TwoSum)
-                s = t
-                den += abs(p)
-            acc = s + err
-            r[i, c] = acc
-            ss[q] += acc * acc
-            if acc != 0.0:  # then den > 0
-                e = abs(acc) / den
-                if e > be[q]:
-                    be[q] = e
+    nb_c = np.empty(4, np.int64)
+    nb_w = np.empty(4)
+    for ix in range(nx):
+        ixm = ix - 1 if ix > 0 else nx - 1
+        ixp = ix + 1 if ix < nx - 1 else 0
+        for iy in range(ny):
+            i = unknown[ix * ny + iy]
+            if i < 0:
+                continue
+            iym = iy - 1 if iy > 0 else ny - 1
+            iyp = iy + 1 if iy < ny - 1 else 0
+            nb_c[0], nb_c[1] = unknown[ixm * ny + iy], unknown[ixp * ny + iy]
+            nb_c[2], nb_c[3] = unknown[ix * ny + iym], unknown[ix * ny + iyp]
+            nb_w[0], nb_w[1] = wfx * kx[ixm, iy], wfx * kx[ix, iy]
+            nb_w[2], nb_w[3] = wfy * ky[ix, iym], wfy * ky[ix, iy]
+            for q in range(nc):
+                c = cols[q]
+                s = b[i, c]
+                err = 0.0
+                den = abs(s)
+                xi = x[i, c]
+                for f in range(4):
+                    w = nb_w[f]
+                    if w <= 0.0:
+                        continue
+                    j = nb_c[f]
+                    xj = x[j, c] if j >= 0 else 0.0  # a face with w > 0 leads to a fluid cell: active or pinned
+                    dh = xi - xj
+                    z = dh - xi
+                    dl = (xi - (dh - z)) + (-xj - z)  # xi - xj = dh + dl exactly (TwoSum)
+                    p = -w * dh
+                    pe = _fma(-w, dh, -p) - w * dl  # -w (xi - xj) = p + pe (to eps^2)
+                    t = s + p
+                    z = t - s
+                    err += ((s - (t - z)) + (p - z)) + pe  # s + p = t + (that) exactly (TwoSum)
+                    s = t
+                    den += w * (abs(xi) + abs(xj))
+                acc = s + err
+                r[i, c] = acc
+                ss[q] += acc * acc
+                if acc != 0.0:  # then den > 0
+                    e = abs(acc) / den
+                    if e > be[q]:
+                        be[q] = e
     return ss, be
 
 
@@ -500,9 +533,10 @@ class ReynoldsCell:
 
     def _factorise(self, method):
         """Set ``self._factor`` to a solver of A X = R by ``method``.  The Cholesky methods factorise the red-black
-        condensed matrix (homog._redblack).  SuperLU, the fallback where Cholesky breaks down, takes A itself: it
-        is applied once, without refinement, and on the condensed system of the tests' 1e27-contrast cell its
-        componentwise backward error was above the 1e-12 it is accepted at (on A it is at round-off)."""
+        condensed matrix (homog._redblack).  SuperLU, the fallback where Cholesky breaks down, takes A itself (on
+        the condensed system of the tests' 1e27-contrast cell its componentwise backward error was above the
+        1e-12 it is accepted at; on A it is at round-off).  Every factor is refined by the same loop
+        (:meth:`_solve`), with the residual of the operator in face form (:func:`_residual`)."""
         if method == "direct":
             self._factor = spla.splu(self.A.tocsc(), permc_spec="MMD_AT_PLUS_A").solve
             return
@@ -570,9 +604,11 @@ class ReynoldsCell:
         return np.argsort(r, kind="stable")  # new unknowns last, in grid order
 
     def _solve(self, rhs, exact=None):
-        """Solve A X = B for the columns of ``rhs`` (m, k) at once; returns (X, max relative residual,
-        iterations per column).  The factor is applied to all unconverged columns in one call.  Columns flagged
-        in ``exact`` (k bools) are refined to working precision even where their residual meets tol."""
+        """Solve L X = B for the columns of ``rhs`` (m, k) at once; returns (X, max relative residual,
+        iterations per column).  L is the pinned operator in face form, whose rows sum to zero exactly over
+        each component; A (the assembled L, its diagonal rounded) is factorised and refines towards L's
+        solution (:func:`_residual`).  The factor is applied to all unconverged columns in one call.  Columns
+        flagged in ``exact`` (k bools) are refined to working precision even where their residual meets tol."""
         m, k = rhs.shape
         exact = np.zeros(k, bool) if exact is None else np.asarray(exact, bool)
         if m == 0:  # every fluid component is a single pinned cell: nothing to solve
@@ -580,7 +616,7 @@ class ReynoldsCell:
             return np.zeros((0, k)), 0.0, [0] * k
         if self._factor is None and self._amg is None:
             self._prepare()
-        A = self.A
+        wfx, wfy = self._wf
         nb = np.linalg.norm(rhs, axis=0)
         live = nb > 0
         x = np.zeros_like(rhs)
@@ -590,14 +626,14 @@ class ReynoldsCell:
         its = [0] * k
         stalled = False
 
-        def residual(cols):  # r, |r| and the backward error of the listed columns, one pass over A
-            ss, be = _residual(A.indptr, A.indices, A.data, x, rhs, cols, r)
+        def residual(cols):  # r, |r| and the backward error of the listed columns, one pass over the grid
+            ss, be = _residual(self.kx, self.ky, wfx, wfy, self._unknown, x, rhs, cols, r)
             rn[cols], berr[cols] = np.sqrt(ss), be
 
         with threadpool_limits(1):
-            if self.method in ("cholmod", "cholesky"):
-                # iterative refinement with residuals in twice the working precision (_residual): the factor is
-                # exact up to round-off amplified by the u^3 contrast.  A column stops when its residual meets
+            if self.method in ("cholmod", "cholesky", "direct"):
+                # iterative refinement with face-form residuals in twice the working precision (_residual): the
+                # factor is exact up to round-off amplified by the u^3 contrast.  A column stops when its residual meets
                 # tol (not an ``exact`` column), or when its corrections have converged to working precision:
                 # with rho = |dx_k| / |dx_k-1| the error left after step k is about rho |dx_k|, and once that is
                 # below 8 eps |x| the solution is final; where it does not meet tol (Couette columns of large
@@ -622,10 +658,6 @@ class ReynoldsCell:
                             live[c] = False  # at working precision, or no progress
                             stalled = stalled or not met
                         prev[c] = dmax[q]
-            elif self.method == "direct":
-                x[:, live] = self._factor(np.ascontiguousarray(rhs[:, live]))
-                stalled = True  # one-shot factorised solve: judged by its backward error below
-                residual(np.arange(k))
             else:
                 for c in np.nonzero(live)[0]:
                     res = []

@@ -307,67 +307,118 @@ def test_cholmod_binding_against_cvxopts_interface(monkeypatch):
         assert getattr(direct, name) == pytest.approx(getattr(api, name), rel=1e-8)
 
 
-def test_fused_residual_matches_its_definition():
-    # the refinement loop's residual, its norm and the componentwise backward error max |r| / (|A| |x| + |b|)
-    # come from one pass over A (reynolds._residual); against the same quantities from scipy products they agree
-    # to round-off (1e-12 relative: sums of five products each), and unlisted columns are left untouched
-    import scipy.sparse as sp
+def _face_case(rng, nx, ny, level=0.0):
+    """A periodic grid with random face conductances, contact cells (k = 0 on their faces), one pinned cell
+    per fluid component, and its assembled matrix (reynolds._assemble_csr)."""
+    from homog.reynolds import ReynoldsCell
 
+    u = rng.uniform(0.5, 2.0, (nx, ny))
+    u[rng.random((nx, ny)) < 0.15] = 0.0  # contact cells
+    cell = ReynoldsCell(u, (1.0, 1.3))
+    m = cell.A.shape[0]
+    x = level + rng.standard_normal((m, 3))
+    return cell, x
+
+
+def _face_exact(cell, x, b, i, c):
+    """b_i - sum_faces w (x_i - x_j) of unknown i, column c, in rational arithmetic; and sum |terms|."""
+    from fractions import Fraction
+
+    nx, ny = cell.shape
+    cellno = int(np.nonzero(cell._unknown == i)[0][0])
+    ix, iy = divmod(cellno, ny)
+    faces = [(cell._wf[0] * cell.kx[(ix - 1) % nx, iy], ((ix - 1) % nx, iy)),
+             (cell._wf[0] * cell.kx[ix, iy], ((ix + 1) % nx, iy)),
+             (cell._wf[1] * cell.ky[ix, (iy - 1) % ny], (ix, (iy - 1) % ny)),
+             (cell._wf[1] * cell.ky[ix, iy], (ix, (iy + 1) % ny))]
+    acc, terms = Fraction(b[i, c]), abs(b[i, c])
+    for w, (jx, jy) in faces:
+        if w > 0:
+            j = cell._unknown[jx * ny + jy]
+            xj = x[j, c] if j >= 0 else 0.0
+            acc -= Fraction(w) * (Fraction(x[i, c]) - Fraction(xj))
+            terms += w * (abs(x[i, c]) + abs(xj))
+    return acc, terms
+
+
+def test_fused_residual_matches_its_definition():
+    # the refinement loop's residual, its norm and the componentwise backward error max |r| / (|L| |x| + |b|)
+    # come from one pass over the grid (reynolds._residual, the operator in face form); against the assembled
+    # matrix's scipy product they agree to round-off (1e-12 relative: sums of four face terms, the matrix's
+    # diagonal itself rounded), and unlisted columns are left untouched
     from homog.reynolds import _residual
 
     rng = np.random.default_rng(7)
-    A = sp.random(300, 300, density=0.02, random_state=3, format="csr") - 2 * sp.eye(300, format="csr")
-    A = A.tocsr()
-    A.sort_indices()
-    x, b = rng.standard_normal((300, 4)), rng.standard_normal((300, 4))
-    cols = np.array([0, 2, 3])
-    r = np.full((300, 4), 7.0)
-    ss, be = _residual(A.indptr, A.indices, A.data, x, b, cols, r)
-    want = b - A @ x
+    cell, x = _face_case(rng, 17, 12)
+    m = cell.A.shape[0]
+    b = rng.standard_normal((m, 3))
+    cols = np.array([0, 2])
+    r = np.full((m, 3), 7.0)
+    ss, be = _residual(cell.kx, cell.ky, cell._wf[0], cell._wf[1], cell._unknown, x, b, cols, r)
+    want = b - cell.A @ x
     np.testing.assert_allclose(r[:, cols], want[:, cols], rtol=1e-12, atol=1e-13)
     assert np.all(r[:, 1] == 7.0)
     np.testing.assert_allclose(ss, np.sum(want[:, cols] ** 2, axis=0), rtol=1e-12)
-    den = abs(A) @ np.abs(x) + np.abs(b)
+    den = abs(cell.A) @ np.abs(x) + np.abs(b)
     np.testing.assert_allclose(be, np.max(np.abs(want) / den, axis=0)[cols], rtol=1e-12)
 
 
 def test_residual_is_exact_where_float64_cancels():
-    # the refinement's residual is a compensated dot product (reynolds._residual: FMA-split products, TwoSum
-    # additions).  With at most 5 terms a row its error is below eps |r| + (5 eps)^2 sum |terms| (Ogita, Rump &
-    # Oishi 2005), so it must match the exactly rounded residual (rational arithmetic) to 2 eps |r| + 1e-29
+    # the refinement's residual is compensated (reynolds._residual: TwoSum differences, FMA-split products,
+    # TwoSum additions).  With at most 4 faces a cell its error is below eps |r| + (6 eps)^2 sum |terms| (Ogita,
+    # Rump & Oishi 2005), so it must match the exactly rounded residual (rational arithmetic) to 2 eps |r| + 1e-29
     # sum |terms|.  The case is built to cancel as a cell pressure does: a large level (1e6) with small
-    # differences to its neighbours; a plain float64 residual is off by far more (checked, so the case bites)
+    # differences to its neighbours; a plain float64 residual of the assembled matrix is off by far more
+    # (checked, so the case bites)
     from fractions import Fraction
-
-    import scipy.sparse as sp
 
     from homog.reynolds import _residual
 
     rng = np.random.default_rng(11)
-    n = 40
-    w = rng.uniform(0.5, 2.0, n)  # face conductances of a periodic chain
-    main = w + np.roll(w, 1)
-    A = sp.diags([main, -w[:-1], -w[:-1]], [0, 1, -1], format="lil")
-    A[0, n - 1] = A[n - 1, 0] = -w[-1]
-    A = A.tocsr()
-    A.sort_indices()
-    x = 1e6 + rng.standard_normal((n, 2))
-    b = A @ x + 1e-7 * rng.standard_normal((n, 2))  # the residual is ~1e-7 against terms of ~1e6
+    cell, x = _face_case(rng, 9, 8, level=1e6)
+    m = cell.A.shape[0]
+    b = cell.A @ x + 1e-7 * rng.standard_normal((m, 3))  # the residual is ~1e-7 against terms of ~1e6
     r = np.empty_like(x)
-    _residual(A.indptr, A.indices, A.data, x, b, np.arange(2), r)
-    naive = b - A @ x
-    for i in range(n):
-        for c in range(2):
-            lo, hi = A.indptr[i], A.indptr[i + 1]
-            exact = Fraction(b[i, c]) - sum(Fraction(a) * Fraction(x[j, c])
-                                            for a, j in zip(A.data[lo:hi], A.indices[lo:hi]))
-            terms = abs(b[i, c]) + np.sum(np.abs(A.data[lo:hi] * x[A.indices[lo:hi], c]))
+    _residual(cell.kx, cell.ky, cell._wf[0], cell._wf[1], cell._unknown, x, b, np.arange(3), r)
+    naive = b - cell.A @ x
+    worst = 0.0
+    for i in range(m):
+        for c in range(3):
+            exact, terms = _face_exact(cell, x, b, i, c)
             assert abs(Fraction(r[i, c]) - exact) <= 2 * np.finfo(float).eps * abs(exact) + Fraction(1e-29) * \
                 Fraction(terms)
-    exact_r = np.array([[float(Fraction(b[i, c]) - sum(Fraction(a) * Fraction(x[j, c]) for a, j in zip(
-        A.data[A.indptr[i]:A.indptr[i + 1]], A.indices[A.indptr[i]:A.indptr[i + 1]]))) for c in range(2)]
-        for i in range(n)])
-    assert np.max(np.abs(naive - exact_r) / np.abs(exact_r)) > 1e-3  # float64 loses most digits here
+            worst = max(worst, abs(naive[i, c] - float(exact)) / abs(float(exact)))
+    assert worst > 1e-3  # float64 loses most digits here
+
+
+@pytest.mark.parametrize("seed, level", [(5, -0.2), (6, 0.0)])
+def test_factors_do_not_depend_on_which_cell_is_pinned(seed, level):
+    # each fluid component has one pinned cell, the first in grid order, so rolling a gap pins other cells.  The
+    # discrete problem is the same up to each component's constant, and so must be every factor.  The cases:
+    # 63 x 27 gaps with near-closed throats, 63 % contact in 17 islands (seed 5), and 48 % in two components, one
+    # percolating along x (seed 6).  Before the refinement's residual took the operator in face form
+    # (reynolds._residual), phi_fs of the rolled gaps was off by up to 9.4e-8 (seed 5) and 9.1e-9 (seed 6), and
+    # phi_s by 3e-12: the assembled matrix's rounded diagonal leaked each island's constant mode to ground.
+    # Measured now: phi_fs within 1.0e-14, phi_s within 1.8e-14.  The bound, 1e-12, is the Couette solves'
+    # stopping rule (corrections at working precision) amplified by the throats' conductance contrast, with
+    # margin.  phi_p and phi_fp come from the pressure-driven solves, which stop at their tolerance (1e-10;
+    # measured shifts up to 1.2e-13 and 1.5e-11), so they are bounded by it.
+    rng = np.random.default_rng(seed)
+    n = (63, 27)
+    k2 = np.add.outer(np.fft.fftfreq(n[0]) ** 2 * n[0] ** 2, np.fft.fftfreq(n[1]) ** 2 * n[1] ** 2)
+    z = np.fft.ifft2(np.fft.fft2(rng.standard_normal(n)) * np.exp(-0.02 * k2)).real
+    g = np.maximum(level - z / z.std(), 0.0)
+    base = cell_factors(g, (1.68, 1.28), hrms=1.0)
+    assert base.n_components >= 2
+    for shift in ((3, 2), (1, 0), (10, 5), (62, 26)):
+        f = cell_factors(np.roll(g, shift, (0, 1)), (1.68, 1.28), hrms=1.0)
+        assert f.phi_fs == pytest.approx(base.phi_fs, rel=1e-12), shift
+        np.testing.assert_allclose(f.phi_fs_tensor, base.phi_fs_tensor, rtol=1e-12, atol=1e-14)
+        np.testing.assert_allclose(f.phi_s_tensor, base.phi_s_tensor, rtol=0, atol=1e-12)
+        assert f.phi_f == pytest.approx(base.phi_f, rel=1e-14)  # no solve: a sum over the fluid cells
+        np.testing.assert_allclose(f.phi_p, base.phi_p, rtol=0, atol=1e-10)
+        assert abs(f.phi_fp - base.phi_fp) < 1e-10
+        assert f.percolates == base.percolates
 
 
 @pytest.mark.parametrize("tol", [1e-10, 1e-15])
@@ -394,7 +445,7 @@ def test_sliding_solutions_are_refined_to_working_precision(tol):
     ref = x.copy()
     res = np.empty_like(x)
     for _ in range(3):
-        _residual(cell.A.indptr, cell.A.indices, cell.A.data, ref, rhs, np.arange(1), res)
+        _residual(cell.kx, cell.ky, cell._wf[0], cell._wf[1], cell._unknown, ref, rhs, np.arange(1), res)
         ref += cell._factor(res)
     assert np.max(np.abs(x - ref)) <= 1e-13 * np.max(np.abs(ref))
 
