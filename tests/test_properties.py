@@ -197,6 +197,43 @@ def test_numerical_factors_from_one_contact_cell_to_ninety_percent_contact(hurst
     assert f.phi_f == pytest.approx(a["phi_f"][0], abs=1e-3) and f.phi_fp == pytest.approx(a["phi_fp"][0], abs=1e-3)
 
 
+@FAST
+@given(seed=st.integers(0, 2 ** 31), nx=st.integers(5, 48), ny=st.integers(5, 48), level=st.floats(-0.5, 2.5),
+       shift=st.tuples(st.integers(0, 47), st.integers(0, 47)))
+def test_cell_factors_are_invariant_under_the_symmetries_of_the_lattice(seed, nx, ny, level, shift):
+    # a roll, a transposition (x <-> y) and a mirror (x -> -x) of the gap map the discrete problem onto itself, so
+    # the factors must map exactly (up to round-off).  The roll pins other cells of each component; before the
+    # refinement's residual took the operator in face form, phi_fs moved by up to 2.6e-7 under it on such gaps
+    # (reynolds._residual).  Bounds: 1e-11 relative for the Couette factors (refined to working precision,
+    # measured <= 1e-14 on 120 such gaps), 1e-8 of the largest entry for phi_p and 1e-9 for phi_fp (their solves
+    # stop at the tolerance 1e-10); case B flips phi_s exactly; reciprocity to solver tolerance
+    rng = np.random.default_rng(seed)
+    k2 = np.add.outer(np.fft.fftfreq(nx) ** 2 * nx ** 2, np.fft.fftfreq(ny) ** 2 * ny ** 2)
+    z = np.fft.ifft2(np.fft.fft2(rng.standard_normal((nx, ny))) * np.exp(-0.02 * k2)).real
+    g = np.maximum(level - z / z.std(), 0.0)
+    if (g >= 1e-3).sum() < 2:  # (nearly) complete contact: no fluid to solve for
+        return
+    size = (1.0 + 0.1 * nx / ny, 1.0)
+    f = cell_factors(g, size, hrms=1.0)
+    images = {"roll": (cell_factors(np.roll(g, shift, (0, 1)), size, hrms=1.0), np.ones((2, 2)), False),
+              "mirror": (cell_factors(g[::-1].copy(), size, hrms=1.0), np.array([[1, -1], [-1, 1]]), False),
+              "transpose": (cell_factors(g.T.copy(), size[::-1], hrms=1.0), np.ones((2, 2)), True)}
+    scale = max(np.abs(f.phi_p).max(), 1e-300)
+    for name, (h, sign, swap) in images.items():
+        P = h.phi_p[::-1, ::-1] if swap else h.phi_p
+        assert np.abs(sign * f.phi_p - P).max() <= 1e-8 * scale, name
+        if swap:
+            continue  # the Couette factors are along x only; transposed they belong to y
+        assert h.phi_fs == pytest.approx(f.phi_fs, rel=1e-11, abs=1e-14), name
+        assert h.phi_s == pytest.approx(f.phi_s, rel=1e-11, abs=1e-14), name
+        assert abs(h.phi_fp - f.phi_fp) <= 1e-9 * max(1.0, abs(f.phi_fp)), name
+    t = images["transpose"][0]
+    assert t.phi_fs_tensor[1, 1] == pytest.approx(f.phi_fs_tensor[0, 0], rel=1e-11, abs=1e-14)
+    fb = cell_factors(g, size, hrms=1.0, case="B")
+    assert fb.phi_s == pytest.approx(-f.phi_s, rel=1e-11, abs=1e-14)
+    assert f.phi_s == pytest.approx(f.mean_gap * (f.phi_fp - 1), rel=1e-8, abs=1e-9)
+
+
 # ---------------------------------------------------------------------- line contact, random valid / invalid input
 _PERSSON = {}
 
