@@ -240,6 +240,19 @@ def _update(p, u, t, r, g, ds, sigma, tau):
     return corr, nol, total
 
 
+@numba.njit(cache=True)
+def _ratio_step(p, t, sigma):
+    """The step tau at which sigma p - tau t first reaches zero on the contact set (p > 0, t > 0), nudged by
+    1e-9 so that that cell is clipped to zero; inf when no cell limits it."""
+    best = np.inf
+    for i in range(p.size):
+        if p[i] > 0.0 and t[i] > 0.0:
+            r = sigma * p[i] / t[i]
+            if r < best:
+                best = r
+    return best * (1.0 + 1e-9)
+
+
 # ----------------------------------------------------------------------------- solver
 class ContactSolver:
     """Reusable solver for one surface (plans, kernel and work buffers built once).
@@ -441,9 +454,24 @@ class ContactSolver:
                 # no curvature on the contact set (e.g. a single contact cell, whose shifted gap is exactly
                 # zero): a local-stiffness step 1 / max|K delta| lets the overlap rule add the penetrating cells
                 tau = 1.0 / self._k_delta
+            elif pre:
+                # no curvature and no overlap, preconditioned: measured under displacement control near
+                # complete contact (a mean gap of 1e-3 h_rms on 2x4 to 4x4 grids), where an iterate covered the
+                # grid, its gap was the constant u_mean, and E_r |q| / 2 annihilated it (t = 0).  Plain PK's
+                # direction is that constant, which the ratio test below can follow
+                pre, beta_on = False, False
+                continue
             else:
-                raise NoConvergence("contact CG broke down (non-positive curvature)", residual=res,
-                                    iterations=it, history=history)
+                # no curvature along t, and no overlap to add: K annihilates constants, and under displacement
+                # control an iterate whose contact set covers the grid has the constant direction g = u_mean.
+                # The energy is then linear along -t, so step to the edge of the feasible set: the first cell
+                # whose pressure reaches zero leaves the contact set (a ratio test).  No such cell: the energy
+                # is unbounded along -t, a real breakdown
+                tau = _ratio_step(pf, tf, sigma) if sgt > 0.0 else math.inf
+                if not math.isfinite(tau):
+                    raise NoConvergence("contact CG broke down (non-positive curvature)", residual=res,
+                                        iterations=it, history=history)
+                beta_on = False
             corr, nol, total = _update(pf, uf, tf, rf, gf, ds, sigma, tau)
             shift += ds
             # conjugacy restarts when many cells join the contact set (PK restarts on any), preconditioned or not:
