@@ -32,7 +32,6 @@ Factors (x = sliding direction; definitions of the paper, eqs 5, 15, 18):
 """
 from __future__ import annotations
 
-import math
 import time
 from dataclasses import dataclass, field
 
@@ -298,12 +297,15 @@ def _residual(kx, ky, wfx, wfy, unknown, x, b, cols, r):
     1.4e-6 and phi_fs by 2.9e-9 after float64 refinement; with a compensated residual one refinement step
     leaves 1.1e-14 and two 1.6e-17.
 
-    Returns, per listed column, sum r^2 and the componentwise backward error max_i |r_i| / (|L| |x| + |b|)_i
-    (Oettli-Prager) from the same pass."""
+    Returns, per listed column, sum r^2 and the backward error max_i |r_i| / max_i (|L| |x| + |b|)_i from the
+    same pass: the largest residual against the largest scale of the terms, not cell by cell.  Cell by cell
+    (Oettli-Prager's componentwise measure) it is large at cells whose terms are all near zero (a pocket at the
+    pinned level with no source): measured 1e-3 on a 63 x 27 gap whose solve was at working precision."""
     nx, ny = kx.shape
     nc = cols.size
     ss = np.zeros(nc)
-    be = np.zeros(nc)
+    rmax = np.zeros(nc)
+    dmax = np.zeros(nc)
     nb_c = np.empty(4, np.int64)
     nb_w = np.empty(4)
     for ix in range(nx):
@@ -344,10 +346,14 @@ def _residual(kx, ky, wfx, wfy, unknown, x, b, cols, r):
                 acc = s + err
                 r[i, c] = acc
                 ss[q] += acc * acc
-                if acc != 0.0:  # then den > 0
-                    e = abs(acc) / den
-                    if e > be[q]:
-                        be[q] = e
+                if abs(acc) > rmax[q]:
+                    rmax[q] = abs(acc)
+                if den > dmax[q]:
+                    dmax[q] = den
+    be = np.zeros(nc)
+    for q in range(nc):
+        if rmax[q] > 0.0:  # then dmax > 0
+            be[q] = rmax[q] / dmax[q]
     return ss, be
 
 
@@ -624,7 +630,7 @@ class ReynoldsCell:
         rn = np.zeros(k)
         berr = np.zeros(k)
         its = [0] * k
-        stalled = False
+        stalled = np.zeros(k, bool)  # per column: refinement ended short of tol (judged by its backward error)
 
         def residual(cols):  # r, |r| and the backward error of the listed columns, one pass over the grid
             ss, be = _residual(self.kx, self.ky, wfx, wfy, self._unknown, x, rhs, cols, r)
@@ -656,7 +662,7 @@ class ReynoldsCell:
                             live[c] = False
                         elif it > 1 and (rho > 0.5 or rho * dmax[q] <= 8 * _EPS * xmax[q]):
                             live[c] = False  # at working precision, or no progress
-                            stalled = stalled or not met
+                            stalled[c] = not met
                         prev[c] = dmax[q]
             else:
                 for c in np.nonzero(live)[0]:
@@ -665,16 +671,19 @@ class ReynoldsCell:
                                               residuals=res)
                     its[c] = len(res) - 1
                 residual(np.arange(k))
-        rr = rn / np.where(nb > 0, nb, 1.0)
-        rr = float(rr.max()) if k else 0.0
-        if not rr <= 10 * self.tol:
-            # a factorised solve stalls where round-off in A x cancels against b: the Couette right-hand sides
-            # are differences of nearly equal face sources, and on a 2048^2 contact gap |r| / |b| stops at 3e-8
-            # however long it is refined.  Accept it when the componentwise backward error
-            # max |r| / (|A| |x| + |b|) is at round-off (measured 3e-16 there): x is then the exact solution of a
-            # problem perturbed by that relative amount in its data (Oettli-Prager)
-            if not (stalled and math.isfinite(rr) and float(berr.max()) <= 1e-12):  # a NaN never passes
-                raise NoConvergence("Reynolds cell solve did not converge", residual=rr, iterations=max(its))
+        rc = rn / np.where(nb > 0, nb, 1.0)
+        rr = float(rc.max()) if k else 0.0
+        # a factorised solve stalls where round-off in A x cancels against b: the Couette right-hand sides are
+        # differences of nearly equal face sources, and on a 2048^2 contact gap |r| / |b| stops at 3e-8 however
+        # long it is refined.  Such a column is accepted when its backward error max |r| / max (|L| |x| + |b|)
+        # is at round-off (the componentwise one measured 3e-16 there): x is then the exact solution of a
+        # problem perturbed by that relative amount in its data.  Column by column: a column that met tol is
+        # judged by it (measured: with tol = 1e-14, a pressure-driven column at |r|/|b| = 4.5e-15 had a
+        # componentwise backward error of 5e-3, which failed a stalled Couette column's acceptance when the
+        # test took the largest over all columns)
+        ok = (rc <= 10 * self.tol) | (stalled & np.isfinite(rc) & (berr <= 1e-12))  # a NaN never passes
+        if not ok.all():
+            raise NoConvergence("Reynolds cell solve did not converge", residual=rr, iterations=max(its))
         return x, rr, its
 
     # ------------------------------------------------------------------ problems

@@ -342,10 +342,10 @@ def _face_exact(cell, x, b, i, c):
 
 
 def test_fused_residual_matches_its_definition():
-    # the refinement loop's residual, its norm and the componentwise backward error max |r| / (|L| |x| + |b|)
-    # come from one pass over the grid (reynolds._residual, the operator in face form); against the assembled
-    # matrix's scipy product they agree to round-off (1e-12 relative: sums of four face terms, the matrix's
-    # diagonal itself rounded), and unlisted columns are left untouched
+    # the refinement loop's residual, its norm and the backward error max |r| / max (|L| |x| + |b|) come from
+    # one pass over the grid (reynolds._residual, the operator in face form); against the assembled matrix's
+    # scipy product they agree to round-off (1e-12 relative: sums of four face terms, the matrix's diagonal
+    # itself rounded), and unlisted columns are left untouched
     from homog.reynolds import _residual
 
     rng = np.random.default_rng(7)
@@ -360,7 +360,7 @@ def test_fused_residual_matches_its_definition():
     assert np.all(r[:, 1] == 7.0)
     np.testing.assert_allclose(ss, np.sum(want[:, cols] ** 2, axis=0), rtol=1e-12)
     den = abs(cell.A) @ np.abs(x) + np.abs(b)
-    np.testing.assert_allclose(be, np.max(np.abs(want) / den, axis=0)[cols], rtol=1e-12)
+    np.testing.assert_allclose(be, (np.max(np.abs(want), axis=0) / np.max(den, axis=0))[cols], rtol=1e-12)
 
 
 def test_residual_is_exact_where_float64_cancels():
@@ -419,6 +419,26 @@ def test_factors_do_not_depend_on_which_cell_is_pinned(seed, level):
         np.testing.assert_allclose(f.phi_p, base.phi_p, rtol=0, atol=1e-10)
         assert abs(f.phi_fp - base.phi_fp) < 1e-10
         assert f.percolates == base.percolates
+
+
+def test_a_tolerance_below_round_off_returns_the_working_precision_solution():
+    # tol below what float64 attains (|r|/|b| floors at 8e-13 .. 5e-14 on these gaps) ends the refinement by its
+    # correction rule, and the solution is accepted by its backward error.  Measured before: NoConvergence at
+    # tol = 1e-13 .. 1e-16 on two of five 63 x 27 gaps, once because a column that had met tol carried a large
+    # componentwise backward error into the acceptance of another, once because the componentwise measure is
+    # large at cells whose terms are all near zero (1e-3 there).  The sliding factors are refined to working
+    # precision at any tol, so they must agree exactly (measured: bit for bit); phi_p within the default tol.
+    for seed, level in ((5, -0.2), (0, -0.42)):
+        rng = np.random.default_rng(seed)
+        n = (63, 27)
+        k2 = np.add.outer(np.fft.fftfreq(n[0]) ** 2 * n[0] ** 2, np.fft.fftfreq(n[1]) ** 2 * n[1] ** 2)
+        z = np.fft.ifft2(np.fft.fft2(rng.standard_normal(n)) * np.exp(-0.02 * k2)).real
+        g = np.maximum(level - z / z.std(), 0.0)
+        base = cell_factors(g, (1.68, 1.28), hrms=1.0)
+        for tol in (1e-12, 1e-13, 1e-14, 1e-15, 1e-16):
+            f = cell_factors(g, (1.68, 1.28), hrms=1.0, tol=tol)
+            assert f.phi_fs == base.phi_fs and f.phi_s == base.phi_s, (seed, tol)
+            np.testing.assert_allclose(f.phi_p, base.phi_p, rtol=0, atol=1e-10)
 
 
 @pytest.mark.parametrize("tol", [1e-10, 1e-15])
