@@ -524,7 +524,9 @@ class ReynoldsCell:
             except (ArithmeticError, ValueError) as e:
                 # Cholesky breaks down when the u^3 contrast exceeds what float64 resolves (measured: gaps over
                 # nine decades, contrast 1e27, "not positive definite" in both CHOLMOD builds); LU with pivoting
-                # still solves it, affordable on small cells only (SuperLU's fill reached 6 GB at 1024^2)
+                # still factorises it, affordable on small cells only (SuperLU's fill reached 6 GB at 1024^2),
+                # and its refinement decides: at that contrast the sliding solves make no progress and the cell
+                # raises NoConvergence (_solve)
                 if method not in ("cholmod", "cholesky"):
                     raise
                 u = self.u[self.fluid]
@@ -660,9 +662,11 @@ class ReynoldsCell:
                         met = rn[c] <= self.tol * nb[c]
                         if met and not exact[c]:
                             live[c] = False
-                        elif it > 1 and (rho > 0.5 or rho * dmax[q] <= 8 * _EPS * xmax[q]):
-                            live[c] = False  # at working precision, or no progress
+                        elif it > 1 and rho * dmax[q] <= 8 * _EPS * xmax[q]:
+                            live[c] = False  # at working precision: judged by its backward error below
                             stalled[c] = not met
+                        elif it > 1 and rho > 0.5:
+                            live[c] = False  # no progress: the factor is too inexact for this column
                         prev[c] = dmax[q]
             else:
                 for c in np.nonzero(live)[0]:
@@ -681,9 +685,18 @@ class ReynoldsCell:
         # judged by it (measured: with tol = 1e-14, a pressure-driven column at |r|/|b| = 4.5e-15 had a
         # componentwise backward error of 5e-3, which failed a stalled Couette column's acceptance when the
         # test took the largest over all columns)
+        # A column whose corrections stopped shrinking short of working precision is not accepted, however
+        # small its backward error: measured on a gap with a u^3 contrast of 7e17 (no cutoff), SuperLU's
+        # refinement diverged to |r|/|b| = 2.9 with max |r| / max(|L| |x| + |b|) = 8e-17 (pockets behind
+        # throats of conductance 1e-17 sat at pressures that dwarf every source), and phi_fs came out 3805
+        # against 7572 for the same gap rolled by one cell.
         ok = (rc <= 10 * self.tol) | (stalled & np.isfinite(rc) & (berr <= 1e-12))  # a NaN never passes
         if not ok.all():
-            raise NoConvergence("Reynolds cell solve did not converge", residual=rr, iterations=max(its))
+            u = self.u[self.fluid]
+            contrast = float((u.max() / u.min()) ** 3) if u.size else 0.0
+            raise NoConvergence(f"Reynolds cell solve did not converge (conductance contrast u^3 {contrast:.1e}; "
+                                f"gap_cutoff = {self.gap_cutoff:.3g} m: gaps below it count as contact)",
+                                residual=rr, iterations=max(its))
         return x, rr, its
 
     # ------------------------------------------------------------------ problems

@@ -523,14 +523,24 @@ def test_cholmod_binding_solves_many_columns_and_reports_breakdown():
 
 
 @pytest.mark.parametrize("solver", ["cholmod", "cholesky"])
-def test_cholesky_breakdown_falls_back_to_lu(solver):
+def test_cholesky_breakdown_falls_back_to_lu_and_beyond_float64_is_an_error(solver):
     # gaps over nine decades (u^3 contrast 1e27, no cutoff): float64 Cholesky meets a non-positive pivot in
-    # both CHOLMOD builds (measured); a small cell is then solved by SuperLU instead of failing
+    # both CHOLMOD builds (measured), and the cell falls back to SuperLU.  Its pressure-driven solves meet tol
+    # (|r|/|b| = 2e-15), but the sliding solves' refinement makes no progress (7e-7 .. 9e-7 in three rolls of
+    # the gap), and even the pressure-driven mean flux differs by 10 % between those rolls (1.27e-17 ..
+    # 1.39e-17: it crosses throats whose conductance is 1e-27 of the largest, far below round-off of the
+    # sources).  Nothing of it is a result, so cell_factors raises NoConvergence naming the contrast and the
+    # cutoff (it returned finite factors before, for one layout and not for the gap rolled by a cell).  With
+    # the default cutoff (gaps below 1e-3 h_rms are contact) the same gap is an ordinary Cholesky solve.
     rng = np.random.default_rng(0)
     g = 10 ** rng.uniform(-9, 0, (64, 64))
-    f = cell_factors(g, (1.0, 1.0), hrms=1.0, gap_cutoff=0.0, solver=solver)
-    assert f.solver == "direct"
-    assert np.all(np.isfinite(f.phi_p)) and np.isfinite(f.phi_s) and f.phi_p[0, 0] > 0
+    cell = ReynoldsCell(g, (1.0, 1.0), gap_cutoff=0.0, solver=solver)
+    out = cell.solve_problem(G=(1.0, 0.0))
+    assert cell.method == "direct" and out["residual"] <= 1e-10
+    with pytest.raises(NoConvergence, match=r"contrast u\^3 9\.6e\+26.*gap_cutoff = 0 m"):
+        cell_factors(g, (1.0, 1.0), hrms=1.0, gap_cutoff=0.0, solver=solver)
+    f = cell_factors(g, (1.0, 1.0), hrms=1.0, solver=solver)
+    assert f.solver == solver and np.all(np.isfinite(f.phi_p)) and np.isfinite(f.phi_fs)
 
 
 @pytest.mark.parametrize("shape", [(48, 40), (37, 29), (33, 1)])
