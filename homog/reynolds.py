@@ -442,12 +442,13 @@ class ReynoldsCell:
     tol : float                      relative residual of the linear solves (default 1e-10).  The sliding
                                      (Couette) solves are refined until their corrections reach working
                                      precision, whether or not they meet it first; one whose residual cannot
-                                     reach it (their sources cancel) is accepted by its componentwise
-                                     backward error.  A pressure-driven solve that meets it can still carry
-                                     a larger error in the field than in the factors: measured on a 1024^2
-                                     gap, the pressure-driven fields were off by up to 6e-6 of max |p| after
-                                     one step (at near-closed cells, u a few times gap_cutoff), while phi_p
-                                     was exact to 4e-14 and phi_fp to 7e-11
+                                     reach it (their sources cancel) is accepted by its backward error
+                                     max |r| / max (|L| |x| + |b|), and one whose refinement stops making
+                                     progress raises NoConvergence.  A pressure-driven solve that meets it
+                                     can still carry a larger error in the field than in the factors:
+                                     measured on a 1024^2 gap, the pressure-driven fields were off by up to
+                                     6e-6 of max |p| after one step (at near-closed cells, u a few times
+                                     gap_cutoff), while phi_p was exact to 4e-14 and phi_fp to 7e-11
     """
 
     def __init__(self, gap, size, *, gap_cutoff=None, solver="auto", tol=1e-10, max_iter=2000, ordering=None):
