@@ -391,6 +391,14 @@ def test_residual_is_exact_where_float64_cancels():
     assert worst > 1e-3  # float64 loses most digits here
 
 
+def _throat_gap(seed, level, shape=(63, 27)):
+    """A small gap with near-closed throats: a smooth Gaussian field (unit rms) cut at ``level``."""
+    rng = np.random.default_rng(seed)
+    k2 = np.add.outer(np.fft.fftfreq(shape[0]) ** 2 * shape[0] ** 2, np.fft.fftfreq(shape[1]) ** 2 * shape[1] ** 2)
+    z = np.fft.ifft2(np.fft.fft2(rng.standard_normal(shape)) * np.exp(-0.02 * k2)).real
+    return np.maximum(level - z / z.std(), 0.0)
+
+
 @pytest.mark.parametrize("seed, level", [(5, -0.2), (6, 0.0)])
 def test_factors_do_not_depend_on_which_cell_is_pinned(seed, level):
     # each fluid component has one pinned cell, the first in grid order, so rolling a gap pins other cells.  The
@@ -403,11 +411,7 @@ def test_factors_do_not_depend_on_which_cell_is_pinned(seed, level):
     # stopping rule (corrections at working precision) amplified by the throats' conductance contrast, with
     # margin.  phi_p and phi_fp come from the pressure-driven solves, which stop at their tolerance (1e-10;
     # measured shifts up to 1.2e-13 and 1.5e-11), so they are bounded by it.
-    rng = np.random.default_rng(seed)
-    n = (63, 27)
-    k2 = np.add.outer(np.fft.fftfreq(n[0]) ** 2 * n[0] ** 2, np.fft.fftfreq(n[1]) ** 2 * n[1] ** 2)
-    z = np.fft.ifft2(np.fft.fft2(rng.standard_normal(n)) * np.exp(-0.02 * k2)).real
-    g = np.maximum(level - z / z.std(), 0.0)
+    g = _throat_gap(seed, level)
     base = cell_factors(g, (1.68, 1.28), hrms=1.0)
     assert base.n_components >= 2
     for shift in ((3, 2), (1, 0), (10, 5), (62, 26)):
@@ -429,11 +433,7 @@ def test_a_tolerance_below_round_off_returns_the_working_precision_solution():
     # large at cells whose terms are all near zero (1e-3 there).  The sliding factors are refined to working
     # precision at any tol, so they must agree exactly (measured: bit for bit); phi_p within the default tol.
     for seed, level in ((5, -0.2), (0, -0.42)):
-        rng = np.random.default_rng(seed)
-        n = (63, 27)
-        k2 = np.add.outer(np.fft.fftfreq(n[0]) ** 2 * n[0] ** 2, np.fft.fftfreq(n[1]) ** 2 * n[1] ** 2)
-        z = np.fft.ifft2(np.fft.fft2(rng.standard_normal(n)) * np.exp(-0.02 * k2)).real
-        g = np.maximum(level - z / z.std(), 0.0)
+        g = _throat_gap(seed, level)
         base = cell_factors(g, (1.68, 1.28), hrms=1.0)
         for tol in (1e-12, 1e-13, 1e-14, 1e-15, 1e-16):
             f = cell_factors(g, (1.68, 1.28), hrms=1.0, tol=tol)
