@@ -487,6 +487,12 @@ class ReynoldsCell:
         self._assemble()
         self.timings = dict(assemble=time.perf_counter() - t0)
 
+    @property
+    def conductance_contrast(self) -> float:
+        """(max u / min u)^3 over the fluid cells: the spread of the face conductances (0 without fluid)."""
+        u = self.u[self.fluid]
+        return float((u.max() / u.min()) ** 3) if u.size else 0.0
+
     # ------------------------------------------------------------------ assembly
     def _assemble(self):
         nx, ny = self.shape
@@ -517,7 +523,8 @@ class ReynoldsCell:
         if method == "auto":
             method = _auto_solver(m)
         self.method = method
-        heap.retain_freed_memory()  # the next cell reuses this one's freed pages instead of faulting them in (homog.heap)
+        # the next cell reuses this one's freed pages instead of faulting them in (homog.heap)
+        heap.retain_freed_memory()
         t0 = time.perf_counter()
         with threadpool_limits(1):
             try:
@@ -530,10 +537,9 @@ class ReynoldsCell:
                 # raises NoConvergence (_solve)
                 if method not in ("cholmod", "cholesky"):
                     raise
-                u = self.u[self.fluid]
-                contrast = float((u.max() / u.min()) ** 3) if u.size else 0.0
                 if m > 256 * 256:
-                    raise NoConvergence(f"sparse Cholesky broke down ({e!s}): conductance contrast {contrast:.1e}; "
+                    raise NoConvergence(f"sparse Cholesky broke down ({e!s}): conductance contrast "
+                                        f"{self.conductance_contrast:.1e}; "
                                         "raise gap_cutoff (gaps below it count as contact)", residual=np.nan,
                                         iterations=0) from e
                 self.method = "direct"
@@ -642,8 +648,8 @@ class ReynoldsCell:
         with threadpool_limits(1):
             if self.method in ("cholmod", "cholesky", "direct"):
                 # iterative refinement with face-form residuals in twice the working precision (_residual): the
-                # factor is exact up to round-off amplified by the u^3 contrast.  A column stops when its residual meets
-                # tol (not an ``exact`` column), or when its corrections have converged to working precision:
+                # factor is exact up to round-off amplified by the u^3 contrast.  A column stops when its residual
+                # meets tol (not an ``exact`` column), or when its corrections have converged to working precision:
                 # with rho = |dx_k| / |dx_k-1| the error left after step k is about rho |dx_k|, and once that is
                 # below 8 eps |x| the solution is final; where it does not meet tol (Couette columns of large
                 # gaps, whose sources cancel) it is judged by its backward error below.  A correction that does
@@ -693,9 +699,8 @@ class ReynoldsCell:
         # against 7572 for the same gap rolled by one cell.
         ok = (rc <= 10 * self.tol) | (stalled & np.isfinite(rc) & (berr <= 1e-12))  # a NaN never passes
         if not ok.all():
-            u = self.u[self.fluid]
-            contrast = float((u.max() / u.min()) ** 3) if u.size else 0.0
-            raise NoConvergence(f"Reynolds cell solve did not converge (conductance contrast u^3 {contrast:.1e}; "
+            raise NoConvergence("Reynolds cell solve did not converge (conductance contrast u^3 "
+                                f"{self.conductance_contrast:.1e}; "
                                 f"gap_cutoff = {self.gap_cutoff:.3g} m: gaps below it count as contact)",
                                 residual=rr, iterations=max(its))
         return x, rr, its
