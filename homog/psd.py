@@ -169,9 +169,17 @@ class SelfAffinePSD(_MomentStatistics):
         if C0 is not None:
             self.C0 = V.positive("C0", C0)
         elif hrms is not None:
-            self.C0 = V.positive("hrms", hrms) ** 2 / self._unit_moment(0)
+            a = V.positive("hrms", hrms)
+            self.C0 = a * a / self._unit_moment(0)  # x * x overflows to inf (checked below); x ** 2 raises
         else:
-            self.C0 = V.positive("rms_slope", rms_slope) ** 2 / self._unit_moment(2)
+            a = V.positive("rms_slope", rms_slope)
+            self.C0 = a * a / self._unit_moment(2)
+        if not (math.isfinite(self.C0) and self.C0 > 0):
+            name, value = next((n, v) for n, v in (("C0", C0), ("hrms", hrms), ("rms_slope", rms_slope))
+                               if v is not None)
+            raise ValueError(f"{name} = {value!r} gives the spectrum amplitude C0 = {self.C0!r}, outside float64's "
+                             "range; allowed: an amplitude whose C0 is finite and > 0 (hrms or rms_slope between "
+                             "about 1e-150 and 1e150)")
 
     # ------------------------------------------------------------------ helpers
     def _radial_unit_moment(self, n: int, q1=None) -> float:

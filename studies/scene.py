@@ -234,9 +234,10 @@ def _factors(where, f, default_sources) -> FactorsSpec:
     w = f"{where}.factors"
     _check_keys(w, f, {k for k in FactorsSpec.__dataclass_fields__})
     d = FactorsSpec()
-    src = tuple(f.get("sources", default_sources))
-    if not src or any(s not in ("numerical", "analytic") for s in src):
-        _err(w, f"sources = {list(src)!r}; allowed: a non-empty subset of ['numerical', 'analytic']")
+    src = f.get("sources", default_sources)
+    if not isinstance(src, (list, tuple)) or not src or any(s not in ("numerical", "analytic") for s in src):
+        _err(w, f"sources = {src!r}; allowed: a non-empty subset of ['numerical', 'analytic']")
+    src = tuple(src)
     case = f.get("case", d.case)
     if case not in ("A", "B"):
         _err(w, f"case = {case!r}; allowed: 'A', 'B'")

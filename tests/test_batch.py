@@ -78,6 +78,8 @@ def test_scene_validation_names_key_value_and_range(tmp_path):
         "variant": (SMALL.replace("tripp = 4.0", "tripp = -4.0"), "tripp"),
         "type": (SMALL.replace("realizations = 2", "realizations = 2.5"), "realizations"),
         "source": (SMALL.replace('"analytic"]', '"magic"]'), "sources"),
+        "sources not a list": (SMALL.replace('sources = ["numerical", "analytic"]', "sources = 3"), "sources = 3"),
+        "amplitude": (SMALL.replace("hrms = 1e-6", "hrms = 1e300"), "hrms"),
     }
     for label, (text, needle) in bad.items():
         with pytest.raises(SceneError, match=needle):

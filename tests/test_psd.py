@@ -128,6 +128,8 @@ def test_2d_from_sampled_line_scan_psd():
     (dict(hurst=0.0), "hurst"), (dict(hurst=1.2), "hurst"), (dict(hurst=float("nan")), "hurst"),
     (dict(q0=3e5), "q0"), (dict(qr=1e10), "qr"), (dict(tripp=0.0), "tripp"), (dict(tripp=-2.0), "tripp"),
     (dict(hrms=-1e-6), "hrms"), (dict(q0=-1.0), "q0"), (dict(anisotropy="separable"), "anisotropy"),
+    # amplitudes whose C0 leaves float64 (hrms^2 overflowed with an OverflowError, or underflowed to C0 = 0)
+    (dict(hrms=1e300), "hrms = 1e\\+300"), (dict(hrms=1e-300), "hrms = 1e-300"),
 ])
 def test_bad_input_names_the_parameter(kw, name):
     with pytest.raises(ValueError, match=name):
