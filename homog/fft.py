@@ -72,8 +72,7 @@ class RealFFT2:
     """
 
     def __init__(self, shape, *, threads: int = 1, backend: str = "auto", effort: str = "wisdom"):
-        nx = V.integer("shape[0]", shape[0], lo=1)
-        ny = V.integer("shape[1]", shape[1], lo=1)
+        nx, ny = V.pair("shape", shape, kind=V.integer, lo=1)
         self.shape = (nx, ny)
         self.spec_shape = (nx, ny // 2 + 1)
         self.threads = V.integer("threads", threads, lo=1)

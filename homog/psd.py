@@ -351,7 +351,7 @@ class SelfAffinePSD(_MomentStatistics):
         ``q0_eff``/``q1_eff`` (band after truncation to the grid), and
         ``required_shape``/``required_size`` that would resolve the full band.
         """
-        nx, ny = V.integer("shape[0]", shape[0], lo=2), V.integer("shape[1]", shape[1], lo=2)
+        nx, ny = V.pair("shape", shape, kind=V.integer, lo=2)
         Lx, Ly = V.pair("size", size)
         qmax_x = 2 * math.pi * (nx // 2) / Lx
         qmax_y = 2 * math.pi * (ny // 2) / Ly

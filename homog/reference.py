@@ -139,7 +139,7 @@ def exponential_acf_heights(shape, size, *, correlation_length, seed, discretisa
 
     Complex Gaussian amplitudes from ``numpy.random.default_rng(seed)`` (bit-for-bit reproducible; the same
     seed gives the same phases in both discretisations)."""
-    nx, ny = (V.integer("shape[0]", shape[0], lo=2), V.integer("shape[1]", shape[1], lo=2))
+    nx, ny = V.pair("shape", shape, kind=V.integer, lo=2)
     Lx, Ly = V.pair("size", size)
     xi = V.positive("correlation_length", correlation_length)
     if discretisation == "truncated":

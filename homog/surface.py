@@ -243,8 +243,7 @@ def generate_surface(psd: SelfAffinePSD, shape, size, *, seed, truncate: bool = 
     """
     if not isinstance(psd, SelfAffinePSD):
         raise ValueError(f"psd must be a SelfAffinePSD, got {type(psd).__name__}")
-    nx = V.integer("shape[0]", shape[0], lo=2)
-    ny = V.integer("shape[1]", shape[1], lo=2)
+    nx, ny = V.pair("shape", shape, kind=V.integer, lo=2)
     size = V.pair("size", size)
     seed = V.integer("seed", seed, lo=0)
     V.choice("amplitudes", amplitudes, AMPLITUDES)

@@ -4,7 +4,7 @@ import h5py
 import numpy as np
 import pytest
 
-from homog import SelfAffinePSD
+from homog import SelfAffinePSD, generate_surface
 from homog.factors import FactorTable, factor_table
 from homog.reference import flow_factor_asymptotes
 
@@ -93,6 +93,14 @@ def test_factor_table_bad_input():
         factor_table(psd_for(1.0), E_r=1.0, shape=(16, 16), size=(1.0, 1.0))
     with pytest.raises(ValueError, match="separations"):
         factor_table(psd_for(1.0), rigid=True, shape=(16, 16), size=(1.0, 1.0))
+    # found by fuzzing the keywords: these raised TypeError, which names nothing
+    kw = dict(E_r=1.0, pressures=[1e-3], shape=(16, 16), size=(1.0, 1.0))
+    for bad, needle in ((dict(pressures=1e-3), "pressures = 0.001"), (dict(shape=16), "shape = 16"),
+                        (dict(seed="x"), "seed = 'x'"), (dict(pressures=[1e-3, -1.0]), r"pressures\[1\]")):
+        with pytest.raises(ValueError, match=needle):
+            factor_table(psd_for(1.0), **dict(kw, **bad))
+    with pytest.raises(ValueError, match="shape = 16"):
+        generate_surface(psd_for(1.0), 16, (1.0, 1.0), seed=0)
 
 
 @pytest.mark.parametrize("gamma", [1 / 8, 1.0, 8.0])
