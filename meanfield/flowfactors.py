@@ -291,11 +291,18 @@ class PerssonFactors:
         """:class:`homog.factors.FactorTable` at mean separations (m)."""
         V.choice("case", case, ("A", "B"))
         V.choice("shear", shear, ("paper", "emt"))
-        u = np.atleast_1d(np.asarray(separations, dtype=float))
+        try:
+            u = np.atleast_1d(np.asarray(separations, dtype=float))
+        except (TypeError, ValueError):
+            u = np.empty((0,))
         if u.ndim != 1 or u.size == 0 or np.any(~np.isfinite(u)) or np.any(u <= 0):
-            raise ValueError("separations must be a non-empty 1-D array of finite gaps > 0 (m)")
+            raise ValueError(f"separations = {separations!r}: must be a non-empty 1-D array of finite gaps > 0 (m)")
         t0 = time.perf_counter()
         p = self.gaps.pressure(u)
+        if not np.all(p > 0):  # exp of the inverse underflows: the separation is beyond any contact
+            i = int(np.argmax(~(p > 0)))
+            raise ValueError(f"separations[{i}] = {float(u[i])!r} m is beyond the contact: p_cont(u) underflows to "
+                             f"0 there (h_rms = {self.psd.hrms!r} m; allowed: gaps where p_cont > 0)")
         f = self.at_pressures(p)
         ubar = f["mean_gap"]
         h2 = self.psd.hrms ** 2

@@ -620,9 +620,12 @@ class LineContact:
 
         Returns a dict of arrays: speed, mu, each friction part, h_min, h_central, fluid_load_fraction,
         balance, mass_balance, iterations; and ``results`` (the list of :class:`LineContactResult`)."""
-        sp = np.asarray(speeds, dtype=float)
+        try:
+            sp = np.asarray(speeds, dtype=float)
+        except (TypeError, ValueError):
+            sp = np.empty((0,))
         if sp.ndim != 1 or sp.size == 0 or np.any(~np.isfinite(sp)) or np.any(sp <= 0):
-            raise ValueError("speeds must be a non-empty 1-D array of positive finite values (m/s)")
+            raise ValueError(f"speeds = {speeds!r}: must be a non-empty 1-D array of positive finite values (m/s)")
         order = np.argsort(sp)
         results = [None] * sp.size
         # start where the problem is mildest (film comparable to the Hertz deformation, M ~ 10) and

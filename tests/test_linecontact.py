@@ -115,6 +115,8 @@ def test_bad_input():
         lc.solve(0.0)
     with pytest.raises(ValueError, match="speeds"):
         lc.stribeck([1.0, float("nan")])
+    with pytest.raises(ValueError, match="speeds = 'x'"):  # was numpy's conversion message
+        lc.stribeck("x")
     assert issubclass(NoConvergence, RuntimeError)
 
 

@@ -223,6 +223,11 @@ def test_phi_f_is_independent_of_the_tripp_number_and_eq19_is_continuous():
 def test_persson_table_bad_input():
     with pytest.raises(ValueError, match="separations"):
         persson_table(ref_psd(), E_r=E_R, separations=[-1e-6])
+    # found by fuzzing: numpy's conversion message, and a gap beyond the contact reported as a bad "pressure"
+    with pytest.raises(ValueError, match="separations = 'x'"):
+        persson_table(ref_psd(), E_r=E_R, separations="x")
+    with pytest.raises(ValueError, match=r"separations\[1\] = 1.0 m is beyond the contact"):
+        persson_table(ref_psd(), E_r=E_R, separations=[1e-6, 1.0])
     with pytest.raises(ValueError, match="shear"):
         persson_table(ref_psd(), E_r=E_R, separations=[1e-6], shear="magic")
     with pytest.raises(ValueError, match="E_r"):
