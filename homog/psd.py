@@ -392,10 +392,16 @@ class SelfAffinePSD(_MomentStatistics):
                            f"size {tuple(round(s, 12) for s in res['required_size'])} m would hold it")
             raise UnresolvedSpectrum("; ".join(msg) + " (or pass truncate=True to cut the spectrum at the grid)",
                                      required_shape=res["required_shape"], required_size=res["required_size"])
+        if not res["resolved"]:
+            # the band truncate() would leave, checked before it builds the PSD (whose own q0 < qr check would
+            # report numbers the caller never gave: measured with elliptic anisotropy, where the grid's lowest
+            # wavenumber along the stretched axis exceeds qr)
+            q0n, q1n = max(self.q0, res["q0_eff"]), min(self.q1, res["q1_eff"])
+            if q0n >= min(self.qr, q1n):
+                raise ValueError(f"size = {tuple(size)} is too small even for the roll-off: truncation to the "
+                                 f"grid would move q0 to {q0n:.4g} >= qr = {min(self.qr, q1n):.4g} 1/m (the PSD "
+                                 f"has q0 = {self.q0:.4g}, qr = {self.qr:.4g}); use a larger cell")
         psd = self if res["resolved"] else self.truncated(q0=res["q0_eff"], q1=res["q1_eff"])
-        if psd.q0 >= psd.qr:
-            raise ValueError(f"size = {tuple(size)} is too small even for the roll-off: truncation would move q0 "
-                             f"to {psd.q0:.4g} >= qr = {psd.qr:.4g}; use a larger cell")
         qx, qy = wavevectors(shape, size)
         C = psd(qx, qy)
         Lx, Ly = size

@@ -137,3 +137,12 @@ def test_from_file_via_surface_topography(tmp_path):
     assert np.array_equal(s.heights, h) and s.periodic
     # NetCDF stores the sizes in single precision: 1e-7 relative
     assert s.size == pytest.approx((2e-3, 1.5e-3), rel=1e-7)
+
+
+def test_a_cell_too_small_for_the_roll_off_says_so_with_elliptic_anisotropy():
+    # found by fuzzing: along the stretched axis the grid's lowest wavenumber 2 pi sqrt(gamma) / L can exceed qr,
+    # and the truncated PSD's own check reported q0 = 11846 > qr = 7763, numbers the caller never gave (q0 = 7514)
+    psd = SelfAffinePSD(q0=7514.34, qr=7762.73, q1=342947.7, hurst=0.72, hrms=1e-6, tripp=3.5546,
+                        anisotropy="elliptic")
+    with pytest.raises(ValueError, match=r"size = \(0.001, 0.0009.*too small even for the roll-off.*q0 = 7514"):
+        generate_surface(psd, (171, 130), (1e-3, 9.0468e-4), seed=1, truncate=True)
