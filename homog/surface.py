@@ -201,8 +201,9 @@ class Surface:
 def line_scan_psd(profiles, length) -> tuple:
     """1-D PSD (m^3) of periodic line scans: rows of ``profiles`` (n_lines, n) of length ``length`` m.
 
-    ``C1D(q) = (L / 2 pi) <|a_q|^2>`` with a_q the normalised DFT amplitudes, folded onto q > 0
-    (so that ``sum C1D dq`` over q > 0 equals half the mean square, as for a two-sided spectrum).
+    ``C1D(q) = (L / 2 pi) <|a_q|^2>`` with a_q the normalised DFT amplitudes, at q > 0: the values of the
+    two-sided spectrum, so that ``sum C1D dq`` over q > 0 equals half the mean square (of zero-mean
+    profiles), with the Nyquist bin of an even n weighted 1/2 (it is its own mirror image).
     """
     p = V.finite_array("profiles", profiles)
     if p.ndim == 1:
