@@ -83,3 +83,11 @@ def choice(name: str, value, allowed) -> str:
     if value not in allowed:
         raise ValueError(f"{name} = {value!r} is not one of {sorted(allowed)}")
     return value
+
+
+def sequence(name: str, value) -> list:
+    """A non-empty 1-D sequence (list, tuple or array) of entries; a scalar or a string is not one."""
+    a = np.asarray(value, dtype=object)
+    if a.ndim != 1 or a.size == 0:
+        raise ValueError(f"{name} = {value!r} must be a non-empty 1-D sequence of numbers")
+    return list(a)

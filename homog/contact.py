@@ -557,9 +557,13 @@ def load_path(surface_or_heights, size=None, *, E_r, pressures=None, separations
         raise ValueError("give exactly one of pressures or separations")
     h, size = _heights_and_size(surface_or_heights, size)
     solver = ContactSolver(h, size, E_r=E_r, tol=tol, max_iter=max_iter)
-    prev = None
-    values = pressures if pressures is not None else separations
     key = "pressure" if pressures is not None else "separation"
+    values = V.sequence(key + "s", pressures if pressures is not None else separations)
+    return _warm_path(solver, key, values)  # bad input raises here, at the call, not at the first step
+
+
+def _warm_path(solver, key, values):
+    prev = None
     for v in values:
         r = solver.solve(**{key: v}, initial=None if prev is None else prev.pressure)
         prev = r

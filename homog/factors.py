@@ -331,14 +331,6 @@ def _row(f, p_cont):
                 perc_y=float(f.percolates[1]), mean_gap=f.mean_gap)
 
 
-def _sequence(name, value) -> list:
-    """A non-empty 1-D sequence (list, tuple or array) of numbers; a scalar is not one."""
-    a = np.asarray(value, dtype=object)
-    if a.ndim != 1 or a.size == 0:
-        raise ValueError(f"{name} = {value!r} must be a non-empty 1-D sequence of numbers")
-    return list(a)
-
-
 def factor_table(psd: SelfAffinePSD, *, E_r=None, pressures=None, separations=None, shape, size, realizations=1,
                  seed=0, case="A", truncate=False, rigid=False, gap_cutoff=None, contact_tol=None,
                  progress=None, directions=("x", "y"), refine_percolation=0, refine_seed=None) -> FactorTable:
@@ -372,12 +364,12 @@ def factor_table(psd: SelfAffinePSD, *, E_r=None, pressures=None, separations=No
     if rigid:
         if separations is None:
             raise ValueError("rigid=True needs separations (nominal mean-plane separations, m)")
-        xs = [V.positive(f"separations[{i}]", d) for i, d in enumerate(_sequence("separations", separations))]
+        xs = [V.positive(f"separations[{i}]", d) for i, d in enumerate(V.sequence("separations", separations))]
     else:
         if pressures is None:
             raise ValueError("elastic mode needs pressures (Pa) and E_r")
         E_r = V.positive("E_r", E_r)
-        xs = [V.positive(f"pressures[{i}]", p) for i, p in enumerate(_sequence("pressures", pressures))]
+        xs = [V.positive(f"pressures[{i}]", p) for i, p in enumerate(V.sequence("pressures", pressures))]
     refine = V.integer("refine_percolation", refine_percolation, lo=0, hi=64)
     if refine and rigid:
         raise ValueError("refine_percolation needs elastic mode (pressures); rigid=True has separations")

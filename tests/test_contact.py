@@ -165,6 +165,8 @@ def test_bad_input_and_no_convergence(rough):
         solve_contact(np.full((8, 8), np.nan), (1.0, 1.0), E_r=1.0, pressure=1.0)
     with pytest.raises(ValueError, match="size"):
         solve_contact(np.zeros((8, 8)) + np.eye(8), None, E_r=1.0, pressure=1.0)
+    with pytest.raises(ValueError, match="pressures = 0.01"):  # a scalar path: TypeError at the first step before
+        load_path(rough, E_r=1.0, pressures=0.01)
     with pytest.raises(NoConvergence) as e:
         ContactSolver(rough.heights, rough.size, E_r=1.0, max_iter=3).solve(pressure=0.01)
     assert e.value.iterations == 3 and len(e.value.history) == 3 and e.value.residual > 0
