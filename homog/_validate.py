@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 import numbers
+import reprlib
 
 import numpy as np
 
@@ -89,5 +90,5 @@ def sequence(name: str, value) -> list:
     """A non-empty 1-D sequence (list, tuple or array) of entries; a scalar or a string is not one."""
     a = np.asarray(value, dtype=object)
     if a.ndim != 1 or a.size == 0:
-        raise ValueError(f"{name} = {value!r} must be a non-empty 1-D sequence of numbers")
+        raise ValueError(f"{name} = {reprlib.repr(value)} must be a non-empty 1-D sequence of numbers")
     return list(a)

@@ -36,6 +36,7 @@ obey to round-off.  Case B (roughness on the sliding body): phi_s -> -phi_s and 
 from __future__ import annotations
 
 import math
+import reprlib
 import time
 
 import numba as nb
@@ -296,7 +297,7 @@ class PerssonFactors:
         except (TypeError, ValueError):
             u = np.empty((0,))
         if u.ndim != 1 or u.size == 0 or np.any(~np.isfinite(u)) or np.any(u <= 0):
-            raise ValueError(f"separations = {separations!r}: must be a non-empty 1-D array of finite gaps > 0 (m)")
+            raise ValueError(f"separations = {reprlib.repr(separations)}: must be a non-empty 1-D array of finite gaps > 0 (m)")
         t0 = time.perf_counter()
         p = self.gaps.pressure(u)
         if not np.all(p > 0):  # exp of the inverse underflows: the separation is beyond any contact

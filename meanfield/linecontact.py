@@ -20,6 +20,7 @@ Scalings: x = l X, u = (l^2/R) U, p = (w/l) P with l = max(Hertz half-width, Mar
 from __future__ import annotations
 
 import math
+import reprlib
 import warnings
 from dataclasses import dataclass, field
 
@@ -625,7 +626,7 @@ class LineContact:
         except (TypeError, ValueError):
             sp = np.empty((0,))
         if sp.ndim != 1 or sp.size == 0 or np.any(~np.isfinite(sp)) or np.any(sp <= 0):
-            raise ValueError(f"speeds = {speeds!r}: must be a non-empty 1-D array of positive finite values (m/s)")
+            raise ValueError(f"speeds = {reprlib.repr(speeds)}: must be a non-empty 1-D array of positive finite values (m/s)")
         order = np.argsort(sp)
         results = [None] * sp.size
         # start where the problem is mildest (film comparable to the Hertz deformation, M ~ 10) and
