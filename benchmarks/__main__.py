@@ -1,13 +1,14 @@
 """``python -m benchmarks [NAME ...]``: run benchmarks (default: all), print ratios, write JSON.
 
 Names: surfaces, contact, reynolds, meanfield, linecontact, adaptive, stress (every parameter set of the paper
-through the line contact, 1e-6 .. 10 m/s); ``plot`` redraws the error-vs-time PNGs from
+through the line contact, 1e-6 .. 10 m/s), symmetry (random cells and contacts against the symmetries of the
+discrete problems and against enumerated exact solutions); ``plot`` redraws the error-vs-time PNGs from
 the JSON files (also done after every run).
 """
 import importlib
 import sys
 
-ALL = ("surfaces", "contact", "reynolds", "meanfield", "linecontact", "adaptive", "stress")
+ALL = ("surfaces", "contact", "reynolds", "meanfield", "linecontact", "adaptive", "stress", "symmetry")
 
 
 def main(argv=None):

@@ -47,3 +47,18 @@ def test_contact_benchmark_runs_and_agrees_with_the_peers_it_finds(tmp_path, mon
     errs = [r["ours_err"] for r in out["tolerance"]]
     assert errs == sorted(errs, reverse=True) and errs[-1] < 1e-9
     assert out["load_path"]["iterations_warm"] > 0
+
+
+def test_symmetry_benchmark_counts_no_failure_on_a_few_random_inputs(tmp_path, monkeypatch):
+    # benchmarks/symmetry.py counts, it does not assert; on a few inputs its counts must be zero: the roll,
+    # transposition and solver bounds (1e-11 for the sliding factors, refined to working precision; 1e-8 for
+    # phi_p, whose solves stop at tol = 1e-10) held on all 120 gaps of the full run (worst 1.6e-13 / 4.0e-10), and
+    # the contact's pressure against the enumerated exact solution (1e-8; worst 3.1e-10 over 30 grids)
+    monkeypatch.chdir(tmp_path)
+    from benchmarks import symmetry
+
+    out = symmetry.run(n=12)
+    assert out["cells"]["gaps"] > 0 and out["cells"]["fails"] == 0
+    assert out["contact"]["grids"] == 3 and out["contact"]["fails"] == 0
+    assert sum(sum(t.values()) for t in out["contrast"].values()) > 0
+    assert (tmp_path / "benchmarks" / "results" / "symmetry.json").exists()
