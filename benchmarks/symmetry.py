@@ -20,13 +20,13 @@ of random gaps per part, default 120).
 """
 from __future__ import annotations
 
-import itertools
 import os
 import time
 
 import numpy as np
 
 from homog import NoConvergence, cell_factors, solve_contact
+from homog.reference import enumerated_contact
 
 from ._record import save
 
@@ -93,27 +93,6 @@ def contrast(n, seed=1) -> dict:
     return {f"{lo:.0e}..{hi:.0e}": v for (lo, hi), v in bands.items()}
 
 
-def _enumerated(h, size, E_r, ubar):
-    n = h.size
-    qx, qy = np.meshgrid(2 * np.pi * np.fft.fftfreq(h.shape[0], size[0] / h.shape[0]),
-                         2 * np.pi * np.fft.fftfreq(h.shape[1], size[1] / h.shape[1]), indexing="ij")
-    q = np.hypot(qx, qy)
-    kern = np.where(q > 0, 2.0 / (E_r * np.where(q > 0, q, 1.0)), 0.0)
-    K = np.array([np.fft.ifft2(kern * np.fft.fft2(e.reshape(h.shape))).real.ravel() for e in np.eye(n)]).T
-    hf = (h - h.mean()).ravel()
-    for k in range(1, n):
-        for C in itertools.combinations(range(n), k):
-            C = list(C)
-            pC = np.linalg.solve(K[np.ix_(C, C)], hf[C] - ubar)
-            if pC.min() < 0:
-                continue
-            p = np.zeros(n)
-            p[C] = pC
-            if (ubar + K @ p - hf).min() >= -1e-12 * np.abs(hf).max():
-                return p.reshape(h.shape)
-    return None
-
-
 def contact(n, seed=2) -> dict:
     rng = np.random.default_rng(seed)
     fails, worst, count = 0, 0.0, 0
@@ -128,7 +107,7 @@ def contact(n, seed=2) -> dict:
         except NoConvergence:
             fails += 1
             continue
-        exact = _enumerated(h, size, E_r, ubar)
+        exact = enumerated_contact(h, size, E_r=E_r, separation=ubar)
         err = np.abs(r.pressure - exact).max() / exact.max()
         worst = max(worst, err)
         fails += err > 1e-8 or not np.array_equal(r.pressure > 0, exact > 0)

@@ -21,7 +21,8 @@ from .fft import wavevectors
 
 __all__ = ["westergaard_pstar", "westergaard_area_fraction", "westergaard_pressure", "jgh_pstar",
            "jgh_hertz_area_fraction", "jgh_near_complete_area_fraction", "hertz_point", "full_contact_pressure",
-           "flow_factor_asymptotes", "patir_cheng_pressure", "patir_cheng_shear", "exponential_acf_heights"]
+           "flow_factor_asymptotes", "patir_cheng_pressure", "patir_cheng_shear", "exponential_acf_heights",
+           "enumerated_contact"]
 
 
 def westergaard_pstar(*, E_r, delta, wavelength) -> float:
@@ -170,3 +171,38 @@ def patir_cheng_shear(H):
     """Patir & Cheng (1979) shear flow factor Phi_s(h/sigma), gamma = 1, rough surface moving (case B)."""
     H = np.asarray(H, dtype=float)
     return np.where(H <= 5, 1.899 * H ** 0.98 * np.exp(-0.92 * H + 0.05 * H * H), 1.126 * np.exp(-0.25 * H))
+
+
+def enumerated_contact(heights, size, *, E_r, separation) -> np.ndarray:
+    """The exact discrete contact pressure (Pa) under displacement control, by enumerating every contact set.
+
+    The discrete problem of :mod:`homog.contact` (periodic half-space, ``w_q = 2 p_q / (E_r |q|)``, gap
+    ``u = separation + w - h`` with zero-mean h and w): on a contact set C, ``K_CC p_C = h_C - separation``;
+    the solution is the set whose pressures are >= 0 and whose gap is >= 0 elsewhere (a convex QP: unique).
+    2^n sets, so for grids of up to about 16 cells: the tests' oracle next to complete contact."""
+    import itertools
+
+    h = V.finite_array("heights", heights, ndim=2)
+    if h.size > 16:
+        raise ValueError(f"heights has {h.size} cells; allowed: at most 16 (2^n contact sets are enumerated)")
+    Lx, Ly = V.pair("size", size)
+    E_r = V.positive("E_r", E_r)
+    ubar = V.positive("separation", separation)
+    n = h.size
+    qx, qy = np.meshgrid(2 * np.pi * np.fft.fftfreq(h.shape[0], Lx / h.shape[0]),
+                         2 * np.pi * np.fft.fftfreq(h.shape[1], Ly / h.shape[1]), indexing="ij")
+    q = np.hypot(qx, qy)
+    kern = np.where(q > 0, 2.0 / (E_r * np.where(q > 0, q, 1.0)), 0.0)
+    K = np.array([np.fft.ifft2(kern * np.fft.fft2(e.reshape(h.shape))).real.ravel() for e in np.eye(n)]).T
+    hf = (h - h.mean()).ravel()
+    for k in range(1, n):  # a mean gap > 0 leaves a free cell
+        for C in itertools.combinations(range(n), k):
+            C = list(C)
+            pC = np.linalg.solve(K[np.ix_(C, C)], hf[C] - ubar)
+            if pC.min() < 0:
+                continue
+            p = np.zeros(n)
+            p[C] = pC
+            if (ubar + K @ p - hf).min() >= -1e-12 * np.abs(hf).max():
+                return p.reshape(h.shape)
+    raise ValueError(f"separation = {ubar!r}: no contact set satisfies complementarity (no contact at all?)")

@@ -254,32 +254,6 @@ def test_preconditioned_cg_near_complete_contact_falls_back_and_converges(rough)
     np.testing.assert_allclose(b.pressure, a.pressure, atol=1e-6 * a.pressure.max())
 
 
-def _enumerated_contact(h, size, E_r, ubar):
-    """The exact discrete solution under displacement control, by enumerating every contact set of a tiny grid:
-    K_CC p_C = h_C - ubar on the set C, with p_C >= 0 and a non-negative gap elsewhere (a convex QP: unique)."""
-    import itertools
-
-    n = h.size
-    qx, qy = np.meshgrid(2 * np.pi * np.fft.fftfreq(h.shape[0], size[0] / h.shape[0]),
-                         2 * np.pi * np.fft.fftfreq(h.shape[1], size[1] / h.shape[1]), indexing="ij")
-    q = np.hypot(qx, qy)
-    kern = np.where(q > 0, 2.0 / (E_r * np.where(q > 0, q, 1.0)), 0.0)
-    K = np.array([np.fft.ifft2(kern * np.fft.fft2(e.reshape(h.shape))).real.ravel() for e in np.eye(n)]).T
-    hf = (h - h.mean()).ravel()
-    for k in range(1, n):  # a mean gap > 0 leaves a free cell
-        for C in itertools.combinations(range(n), k):
-            C = list(C)
-            pC = np.linalg.solve(K[np.ix_(C, C)], hf[C] - ubar)
-            if pC.min() < 0:
-                continue
-            p = np.zeros(n)
-            p[C] = pC
-            gap = ubar + K @ p - hf
-            if gap.min() >= -1e-12 * np.abs(hf).max():
-                return p.reshape(h.shape)
-    raise AssertionError("no contact set satisfies complementarity")
-
-
 @pytest.mark.parametrize("seed, shape", [(3, (2, 4)), (6, (2, 4)), (3, (3, 4)), (5, (3, 4))])
 def test_displacement_control_next_to_complete_contact_on_tiny_grids(seed, shape):
     # a mean gap of 1e-3 h_rms on grids of 8-12 cells: the iterate can cover the whole grid, where the gap is
@@ -295,6 +269,8 @@ def test_displacement_control_next_to_complete_contact_on_tiny_grids(seed, shape
     r = solve_contact(h, size, E_r=E_r, separation=ubar)
     assert r.success and r.area_fraction < 1.0
     assert r.mean_gap == pytest.approx(ubar, abs=1e-10 * 1e-6)
-    exact = _enumerated_contact(h, size, E_r, ubar)
+    exact = R.enumerated_contact(h, size, E_r=E_r, separation=ubar)
+    with pytest.raises(ValueError, match="at most 16"):  # 2^n contact sets: tiny grids only
+        R.enumerated_contact(np.zeros((5, 4)) + np.eye(5, 4), size, E_r=E_r, separation=ubar)
     np.testing.assert_array_equal(r.pressure > 0, exact > 0)
     assert np.abs(r.pressure - exact).max() <= 1e-8 * exact.max()
