@@ -12,6 +12,7 @@
 """
 from __future__ import annotations
 
+import itertools
 import math
 
 import numpy as np
@@ -180,8 +181,6 @@ def enumerated_contact(heights, size, *, E_r, separation) -> np.ndarray:
     ``u = separation + w - h`` with zero-mean h and w): on a contact set C, ``K_CC p_C = h_C - separation``;
     the solution is the set whose pressures are >= 0 and whose gap is >= 0 elsewhere (a convex QP: unique).
     2^n sets, so for grids of up to about 16 cells: the tests' oracle next to complete contact."""
-    import itertools
-
     h = V.finite_array("heights", heights, ndim=2)
     if h.size > 16:
         raise ValueError(f"heights has {h.size} cells; allowed: at most 16 (2^n contact sets are enumerated)")
