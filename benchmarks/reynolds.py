@@ -29,17 +29,21 @@ from homog.reynolds import cell_factors
 
 from ._record import save
 
+# below every nonzero gap of the benchmark's contact gaps, so the fluid set is u > 0 as in ReynoldsFlow; a
+# positive cutoff keeps phi_f finite (it diverges at contact edges as the cutoff goes to zero, homog.rim)
+_CUTOFF = 1e-12
+
 
 def _cells_twice(gap, psd):
     """cell_factors of a gap and its time, then the same gap's time again in this process: a factor table's later
     loads, without the first touch of the factor's memory (slow on virtual machines: 1.5 GB took 2.5 s here).
     Also the minor page faults of the second call: near zero where freed memory is kept (homog.heap)."""
     t = time.perf_counter()
-    f = cell_factors(gap, (1.0, 1.0), hrms=psd.hrms, gap_cutoff=0.0)
+    f = cell_factors(gap, (1.0, 1.0), hrms=psd.hrms, gap_cutoff=_CUTOFF * psd.hrms)
     first = time.perf_counter() - t
     f0 = _minor_faults()
     t = time.perf_counter()
-    cell_factors(gap, (1.0, 1.0), hrms=psd.hrms, gap_cutoff=0.0)
+    cell_factors(gap, (1.0, 1.0), hrms=psd.hrms, gap_cutoff=_CUTOFF * psd.hrms)
     again = time.perf_counter() - t
     return f, first, again, _minor_faults() - f0
 
@@ -95,7 +99,7 @@ def run(sizes=None):
         alt = None
         if f.solver == "cholmod" and peers:  # the same gap through cholespy's CHOLMOD (reference BLAS), same run
             t = time.perf_counter()
-            g = cell_factors(gap, (1.0, 1.0), hrms=psd.hrms, gap_cutoff=0.0, solver="cholesky")
+            g = cell_factors(gap, (1.0, 1.0), hrms=psd.hrms, gap_cutoff=_CUTOFF * psd.hrms, solver="cholesky")
             alt = dict(total_s=time.perf_counter() - t, setup_s=g.timings["setup"],
                        phi_p_rel_diff=abs(g.phi_p[0, 0] / f.phi_p[0, 0] - 1) if f.phi_p[0, 0] else 0.0)
         recip = abs(f.phi_s - f.mean_gap / f.hrms * (f.phi_fp - 1)) / abs(f.phi_s)

@@ -28,7 +28,11 @@ Factors (x = sliding direction; definitions of the paper, eqs 5, 15, 18):
 * case A: ``J_mean = u_mean v / 2 + h_rms phi_s v / 2``;  case B: ``phi_s -> -phi_s`` (eq 8),
   obtained here by solving in the frame of the rough body and transforming back
 * ``<u grad p> = phi_fp u_mean grad p_mean + phi_fs 2 eta v / u_mean``
-* ``phi_f = u_mean <1/u>`` over the fluid cells
+* ``phi_f = u_mean <1/u>`` over the fluid (u >= gap_cutoff)
+
+Gaps below ``gap_cutoff`` count as contact: the regularisation of the rim, where u ~ s^(3/2) makes <1/u>
+diverge as gap_cutoff^(-1/3) (docs/rim.md).  phi_f, the rim's share of phi_fs and the area fraction come
+from the sub-cell quadrature of :mod:`homog.rim`, which converges with the grid where cell-centred sums do not.
 """
 from __future__ import annotations
 
@@ -44,9 +48,10 @@ from numba.core import types
 from numba.extending import intrinsic
 from threadpoolctl import threadpool_limits
 
-from . import _redblack, heap
+from . import _redblack, defaults, heap
 from . import _validate as V
 from .errors import NoConvergence
+from .rim import rim_quadrature
 from .topology import percolation
 
 __all__ = ["CellFactors", "cell_factors", "ReynoldsCell", "SOLVERS"]
@@ -66,7 +71,13 @@ class CellFactors:
     phi_f, phi_fs, phi_fp : float
     phi_s_tensor : (2, 2)     shear flow factor for sliding along x (column 0) and y (column 1)
     phi_fp_tensor, phi_fs_tensor : (2, 2)
-    mean_gap : float (m);  hrms : float (m);  area_fraction : contact fraction (u < gap_cutoff)
+    mean_gap : float (m);  hrms : float (m)
+    area_fraction : area fraction with u < gap_cutoff (real contact plus rim: what carries the boundary shear
+                    stress tau1 under the regularisation), from the sub-cell quadrature of homog.rim
+    contact_fraction, rim_fraction : the two parts of area_fraction (u = 0; 0 < u < gap_cutoff)
+    gap_cutoff : float (m), the regularisation used
+    phi_f_grid, phi_fs_grid : the cell-centred phi_f and the face-averaged phi_fs before the rim quadrature
+                    (they do not converge with the grid; kept as a diagnostic)
     percolates : (bool, bool) some fluid component winds around the cell along x / y
     n_components : fluid components;  p_grad_u : <p du/dx> of the sliding problem (micro-rolling)
     mass_residual : max relative mass imbalance of any fluid cell over all problems
@@ -97,6 +108,11 @@ class CellFactors:
     solver: str
     timings: dict = field(default_factory=dict)
     ordering: np.ndarray = field(default=None, repr=False)  # elimination order (grid cells), see cell_factors
+    contact_fraction: float = float("nan")
+    rim_fraction: float = float("nan")
+    gap_cutoff: float = float("nan")
+    phi_f_grid: float = float("nan")
+    phi_fs_grid: float = float("nan")
 
 
 def _auto_solver(m):
@@ -762,6 +778,11 @@ def cell_factors(gap, size=None, *, hrms, case="A", gap_cutoff=None, solver="aut
     size : (Lx, Ly), m
     hrms : float, m          rms roughness used in phi_s (J = u v/2 + h_rms phi_s v/2)
     case : {"A", "B"}        A: roughness on the stationary body; B: roughness on the sliding body
+    gap_cutoff : float, m    the regularisation of the rim: gaps below it count as contact (impermeable, left
+                             out of <1/u> and <u grad p>, in ``area_fraction``).  A physical input, the same in
+                             Persson theory (meanfield.GapModel); default homog.defaults.gap_cutoff(hrms) =
+                             1e-3 h_rms.  phi_f grows as gap_cutoff^(-1/3) (docs/rim.md); 0 is allowed only for
+                             a gap without contact
     directions : which macroscopic directions to solve ("y" can be skipped for isotropic roughness
                  when only x factors are needed; then phi_p[1, 1] and the y columns are NaN)
     ordering : the ``ordering`` of a previous result on the same grid (a load path's previous load): its
@@ -778,8 +799,12 @@ def cell_factors(gap, size=None, *, hrms, case="A", gap_cutoff=None, solver="aut
     for d in directions:
         V.choice("directions", d, ("x", "y"))
     if gap_cutoff is None:
-        gap_cutoff = 1e-3 * hrms
+        gap_cutoff = defaults.gap_cutoff(hrms)
     cell = ReynoldsCell(gap, size, gap_cutoff=gap_cutoff, solver=solver, tol=tol, ordering=ordering)
+    if cell.gap_cutoff == 0.0 and not cell.fluid.all():
+        raise ValueError("gap_cutoff = 0 with contact in the cell: <1/u> (phi_f, phi_fs) diverges at every "
+                         "contact edge, where u ~ s^(3/2); give a positive gap_cutoff (m), the gap below which "
+                         "the interface counts as contact")
     ubar = cell.mean_gap
     eta = 1.0
     phi_p = np.full((2, 2), np.nan)
@@ -821,10 +846,24 @@ def cell_factors(gap, size=None, *, hrms, case="A", gap_cutoff=None, solver="aut
             its.append(q["iterations"])
     cell.timings["solve"] = time.perf_counter() - t0
     fl = cell.fluid
-    inv = float(np.sum(1.0 / cell.u[fl])) / cell.u.size if fl.any() else 0.0
-    return CellFactors(phi_p=phi_p, phi_s=float(phi_s[0, 0]), phi_f=ubar * inv, phi_fs=float(phi_fs[0, 0]),
+    inv_grid = float(np.sum(1.0 / cell.u[fl])) / cell.u.size if fl.any() else 0.0
+    phi_fs_grid = float(phi_fs[0, 0])
+    # the rim: <1/u> and the blocked-flow part of <u grad p> integrated below the cell size (homog.rim).
+    # In the rim the Couette flow across the edge is blocked, d_n p = 6 eta (v.n)/u^2, so u d_i p carries
+    # 6 eta n_i (v.n)/u: phi_fs,ij gains 3 u_mean (<n_i n_j/u>_sub - <n_i n_j/u>_grid) for sliding along j
+    # (sign: case B slides the other way in the rough body's frame)
+    t0 = time.perf_counter()
+    rq = rim_quadrature(cell.u, gap_cutoff=cell.gap_cutoff)
+    for j in dirs:
+        for i in range(2):
+            phi_fs[i, j] += sign * 3.0 * ubar * rq.blocked_correction[i, j]
+    cell.timings["rim"] = time.perf_counter() - t0
+    return CellFactors(phi_p=phi_p, phi_s=float(phi_s[0, 0]), phi_f=ubar * rq.inverse_gap,
+                       phi_fs=float(phi_fs[0, 0]),
                        phi_fp=float(phi_fp[0, 0]), phi_s_tensor=phi_s, phi_fp_tensor=phi_fp, phi_fs_tensor=phi_fs,
-                       mean_gap=ubar, hrms=hrms, area_fraction=float(1 - fl.mean()), percolates=perc,
+                       mean_gap=ubar, hrms=hrms, area_fraction=rq.below_cutoff_fraction, percolates=perc,
                        n_components=cell.n_components, p_grad_u=float(pgu), mass_residual=mass, residual=res,
                        iterations=tuple(its), case=case, solver=getattr(cell, "method", "none"),
-                       timings=dict(cell.timings), ordering=cell.ordering)
+                       timings=dict(cell.timings), ordering=cell.ordering,
+                       contact_fraction=rq.contact_fraction, rim_fraction=rq.rim_fraction,
+                       gap_cutoff=cell.gap_cutoff, phi_f_grid=ubar * inv_grid, phi_fs_grid=phi_fs_grid)

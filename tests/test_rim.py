@@ -1,0 +1,103 @@
+"""The rim of the real contact: sub-cell quadrature of <1/u> against exact answers and under grid refinement."""
+import math
+
+import numpy as np
+import pytest
+from scipy.integrate import quad
+
+from homog import SelfAffinePSD, cell_factors, generate_surface, solve_contact
+from homog.rim import rim_quadrature
+
+L, U, C0 = 1e-3, 1e-6, 0.3
+WAVE = (1, 2)  # stripes along the oblique direction (1, 2): a staircase edge on the grid
+
+
+def _stripes(n):
+    """Periodic oblique contact stripes with the elastic edge law u ~ s^(3/2): u = U max(c0 - cos psi, 0)^(3/2)."""
+    x = (np.arange(n) + 0.5) * L / n
+    psi = 2 * math.pi * (WAVE[0] * x[:, None] + WAVE[1] * x[None, :]) / L
+    return U * np.maximum(C0 - np.cos(psi), 0.0) ** 1.5
+
+
+def _stripes_exact(uc):
+    """<u>, <1/u> over u > uc, contact and rim fractions of the stripes, by 1-D quadrature over the phase."""
+    f = lambda t: U * max(C0 - math.cos(t), 0.0) ** 1.5
+    te = math.acos(C0)  # contact edge: cos psi = c0
+    tc = math.acos(C0 - (uc / U) ** (2 / 3))  # u = uc
+    ubar = 2 * quad(f, te, math.pi, limit=200)[0] / (2 * math.pi)
+    inv = 2 * quad(lambda t: 1 / f(t), tc, math.pi, limit=400)[0] / (2 * math.pi)
+    return ubar, inv, te / math.pi, (tc - te) / math.pi
+
+
+@pytest.mark.parametrize("ratio", [1e-2, 1e-3])
+def test_rim_quadrature_matches_the_exact_oblique_stripes(ratio):
+    # exact answer from a 1-D quadrature of the same profile.  Measured at 512^2: phi_f within 6e-5 of it, the
+    # contact and rim fractions within 3e-4 of the cell; the cell-centred sum mean(1/u_i) is 1.4 % (1e-2) and
+    # 2.3 % (1e-3) off on the same grid, so 1e-3 separates the two by more than 10x
+    uc = ratio * U
+    u = _stripes(512)
+    ubar, inv, contact, rim = _stripes_exact(uc)
+    q = rim_quadrature(u, gap_cutoff=uc)
+    assert q.inverse_gap == pytest.approx(inv, rel=1e-3)
+    grid = np.mean(np.where(u >= uc, 1 / np.maximum(u, 1e-300), 0.0))
+    assert abs(grid / inv - 1) > 1e-2  # the cell-centred sum this replaces
+    # edges are located to a fraction of a cell: 1/512 of the area per edge pair is 2e-3
+    assert q.contact_fraction == pytest.approx(contact, abs=1e-3)
+    assert q.rim_fraction == pytest.approx(rim, abs=1e-3)
+
+
+def test_phi_fs_of_oblique_stripes_approaches_the_blocked_flow_solution():
+    # across the stripes the Couette flow is blocked (J_n = 0) and along them unhindered, so exactly
+    # u d_x p = 6 eta v n_x^2 / u and phi_fs = 3 n_x^2 phi_f.  The cell problem meets the staircase edge of
+    # the grid; measured errors of phi_fs (rim correction included) 9.2 % at 256^2 and 6.5 % at 512^2, at
+    # first order: this pins the present accuracy (docs/rim.md) so that a change for the worse fails
+    uc = 1e-2 * U
+    ubar, inv, _, _ = _stripes_exact(uc)
+    nx2 = WAVE[0] ** 2 / (WAVE[0] ** 2 + WAVE[1] ** 2)
+    want = 3 * nx2 * ubar * inv
+    errs = []
+    for n in (256, 512):
+        f = cell_factors(_stripes(n), (L, L), hrms=U, gap_cutoff=uc, directions=("x",))
+        # the same exact phi_f through the cell (measured 1.5e-3 off at 256^2, grid mean gap included; 6e-5 at 512^2)
+        assert f.phi_f == pytest.approx(ubar * inv, rel=3e-3)
+        errs.append(abs(f.phi_fs / want - 1))
+    assert errs[1] < 0.08 and errs[1] < errs[0]
+
+
+def test_zero_cutoff_with_contact_is_an_error():
+    u = _stripes(32)
+    with pytest.raises(ValueError, match="gap_cutoff = 0 with contact"):
+        rim_quadrature(u, gap_cutoff=0.0)
+    with pytest.raises(ValueError, match="gap_cutoff = 0 with contact"):
+        cell_factors(u, (L, L), hrms=U, gap_cutoff=0.0)
+    # without contact a zero cutoff is the plain mean of 1/u (to the quadrature's accuracy on a smooth gap)
+    x = (np.arange(64) + 0.5) / 64
+    g = U * (1.5 + np.cos(2 * math.pi * x))[:, None] * np.ones(64)
+    exact = 1 / (U * math.sqrt(1.5 ** 2 - 1))  # mean of 1/(a + cos) over a period = 1/sqrt(a^2 - 1)
+    assert rim_quadrature(g, gap_cutoff=0.0).inverse_gap == pytest.approx(exact, rel=1e-3)
+
+
+@pytest.mark.slow
+def test_phi_f_converges_under_grid_refinement_on_a_band_limited_surface():
+    # the issue's surface: q0 / qr / q1 = 2 / 4 / 32 (2 pi / L), H = 0.8, p = 0.02 E_r slope; one surface,
+    # Fourier-resampled exactly to 256^2 / 512^2 / 1024^2 (8 / 16 / 32 points per shortest wavelength).
+    # Measured phi_f at u_c = 1e-3 h_rms: 4.546 / 4.520 / 4.503 (2048^2: 4.498), the last step 0.38 %; the
+    # cell-centred sum it replaces gives 3.68 / 3.97 / 4.28, 7.9 % in the last step.  Bound: 1 % (the target)
+    k = 2 * math.pi / L
+    psd = SelfAffinePSD(q0=2 * k, qr=4 * k, q1=32 * k, hurst=0.8, hrms=1e-6)
+    E_r = 6.67e6
+    s = generate_surface(psd, shape=(128, 128), size=(L, L), seed=3)
+    H = np.fft.rfft2(s.heights)
+    phi, grid = [], []
+    for n in (256, 512, 1024):
+        Z = np.zeros((n, n // 2 + 1), complex)
+        Z[:64, :65], Z[-64:, :65] = H[:64], H[-64:]
+        h = np.fft.irfft2(Z * (n / 128) ** 2, s=(n, n))
+        r = solve_contact(h, (L, L), E_r=E_r, pressure=0.02 * E_r * psd.rms_slope)
+        q = rim_quadrature(r.gap, gap_cutoff=1e-3 * psd.hrms)
+        phi.append(r.mean_gap * q.inverse_gap)
+        u = r.gap
+        grid.append(r.mean_gap * np.mean(np.where(u >= 1e-9, 1 / np.maximum(u, 1e-300), 0.0)))
+    assert abs(phi[2] / phi[1] - 1) <= 0.01
+    assert abs(phi[2] - phi[1]) < abs(phi[1] - phi[0])
+    assert abs(grid[2] / grid[1] - 1) > 0.05  # the sum this replaces had not converged
