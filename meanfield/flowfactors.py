@@ -238,8 +238,9 @@ class PerssonFactors:
     Parameters (keyword-only)
     ----------
     psd : SelfAffinePSD;  E_r : float, Pa
-    gap_cutoff : float, m      gaps below it are impermeable and left out of <1/u> (default 1e-3 h_rms,
-                               as in :func:`homog.reynolds.cell_factors`)
+    gap_cutoff : float, m      the regularisation of the rim (docs/rim.md): gaps below it count as contact,
+                               impermeable and left out of <1/u> -- the same parameter with the same meaning
+                               as in :func:`homog.reynolds.cell_factors` (default homog.defaults: 1e-3 h_rms)
     gamma_p : float            correction factor of Persson's separation formula (default 0.45)
     panels_per_decade, bins_per_decade : quadrature of the wavenumber / magnification and separation
                                integrals (:class:`meanfield.gaps.GapModel`)

@@ -35,6 +35,7 @@ import numba as nb
 import numpy as np
 
 from homog import _validate as V
+from homog import defaults
 
 from .persson import PerssonContact
 
@@ -146,8 +147,9 @@ class GapModel:
     Parameters (keyword-only)
     ----------
     contact : PerssonContact       spectrum, modulus, gamma_P and quadrature panels
-    gap_cutoff : float, m          separations below it count as contact (default 1e-3 h_rms, as in the
-                                   numerical cell problems)
+    gap_cutoff : float, m          separations below it count as contact: the regularisation of the rim,
+                                   the same as in the numerical cell problems (default homog.defaults:
+                                   1e-3 h_rms; docs/rim.md)
     bins_per_decade : int          geometric bins per decade between gap_cutoff and h_rms; the linear bins
                                    beyond have the same width as the last geometric one
     tail : float                   bins reach u(p) + tail * h_rms (Gaussian mass beyond: < 1e-23 at 10)
@@ -159,7 +161,7 @@ class GapModel:
         self.contact = contact
         psd = contact.psd
         self.hrms = psd.hrms
-        self.gap_cutoff = 1e-3 * self.hrms if gap_cutoff is None else V.positive("gap_cutoff", gap_cutoff)
+        self.gap_cutoff = defaults.gap_cutoff(self.hrms) if gap_cutoff is None else V.positive("gap_cutoff", gap_cutoff)
         if self.gap_cutoff >= self.hrms:
             raise ValueError(f"gap_cutoff = {self.gap_cutoff!r} must be below h_rms = {self.hrms:.4g} m")
         self.bins_per_decade = V.integer("bins_per_decade", bins_per_decade, lo=4)

@@ -56,7 +56,7 @@ from pathlib import Path
 
 import numpy as np
 
-from homog import SelfAffinePSD
+from homog import SelfAffinePSD, defaults
 
 __all__ = ["Scene", "FactorsSpec", "StribeckSpec", "load_scene", "parse_scene", "Range"]
 
@@ -125,7 +125,7 @@ class FactorsSpec:
     max_grid: int = 512
     cells: int = 1
     case: str = "A"
-    gap_cutoff: float = 1e-3  # relative to h_rms
+    gap_cutoff: float = defaults.GAP_CUTOFF_OVER_HRMS  # relative to h_rms (homog.defaults, docs/rim.md)
     shear: str = "paper"
     refine_percolation: int = 0  # extra loads where the fluid stops percolating along x (homog.factor_table)
 
