@@ -17,6 +17,8 @@ import numpy as np
 from scipy.interpolate import PchipInterpolator
 
 from . import _validate as V
+from . import defaults
+from .cell import choose_cell
 from .contact import ContactSolver
 from .psd import SelfAffinePSD
 from .reference import flow_factor_asymptotes
@@ -331,10 +333,17 @@ def _row(f, p_cont):
                 perc_y=float(f.percolates[1]), mean_gap=f.mean_gap)
 
 
-def factor_table(psd: SelfAffinePSD, *, E_r=None, pressures=None, separations=None, shape, size, realizations=1,
-                 seed=0, case="A", truncate=False, rigid=False, gap_cutoff=None, contact_tol=None,
-                 progress=None, directions=("x", "y"), refine_percolation=0, refine_seed=None) -> FactorTable:
+def factor_table(psd: SelfAffinePSD, *, E_r=None, pressures=None, separations=None, shape=None, size=None,
+                 realizations=1, seed=0, case="A", truncate=False, rigid=False, gap_cutoff=None, contact_tol=None,
+                 progress=None, directions=("x", "y"), refine_percolation=0, refine_seed=None, accuracy=0.05,
+                 max_points=2048) -> FactorTable:
     """Numerical factor table of a PSD: contact load path + Reynolds cell problems per realization.
+
+    ``shape`` (nx, ny) and ``size`` (Lx, Ly, m) may be omitted together: the cell is then chosen from the
+    spectrum and ``accuracy`` by :func:`homog.cell.choose_cell` -- points per shortest wavelength from the
+    accuracy, and a cell elongated along the long correlation direction of an anisotropic spectrum (4 x 1
+    roll-off wavelengths at gamma = 8); a spectrum beyond ``max_points`` per side is truncated at the grid.
+    ``params["shape"]``, ``params["size"]`` and ``params["cell"]`` record the choice.
 
     Elastic mode (default): ``pressures`` (Pa, nominal contact pressure) with ``E_r`` (Pa); each
     realization runs one warm-started contact load path.  Rigid mode (``rigid=True``): ``separations``
@@ -354,6 +363,15 @@ def factor_table(psd: SelfAffinePSD, *, E_r=None, pressures=None, separations=No
     """
     if not isinstance(psd, SelfAffinePSD):
         raise ValueError(f"psd must be a SelfAffinePSD, got {type(psd).__name__}")
+    cell = None
+    if shape is None and size is None:
+        cell = choose_cell(psd, accuracy=accuracy, max_points=max_points)
+        shape, size = cell.shape, cell.size
+        if cell.truncated:  # the grid resolves q1 at the requested points per wavelength only up to cell.q1
+            psd = psd.truncated(q1=cell.q1)
+    elif shape is None or size is None:
+        raise ValueError(f"shape = {shape!r}, size = {size!r}: give both (a grid and its physical size, m) or "
+                         "neither (the cell is then chosen from the spectrum and accuracy)")
     R = V.integer("realizations", realizations, lo=1)
     seed = V.integer("seed", seed, lo=0)
     directions = tuple(directions)
@@ -393,6 +411,8 @@ def factor_table(psd: SelfAffinePSD, *, E_r=None, pressures=None, separations=No
                   case=case, rigid=rigid, truncate=truncate, gap_cutoff=gap_cutoff, directions=list(directions),
                   seconds=time.perf_counter() - t0, inputs=[float(x) for x in xs], refine_percolation=refine,
                   refine_seed=(seed if refine_seed is None else int(refine_seed)) if refine else None)
+    if cell is not None:
+        params.update(cell=cell.as_params(), accuracy=float(accuracy))
     return combine_realizations(tables, params=params)
 
 
@@ -432,7 +452,7 @@ def _last_percolating_load(s, xs, *, E_r, gap_cutoff, contact_tol):
     """Index i of the last of the ascending pressures ``xs`` at which the fluid of surface ``s`` percolates along
     x while at xs[i + 1] it does not (the cell problems' own criterion: gap >= gap_cutoff), or None."""
     solver = ContactSolver(s.heights, s.size, E_r=E_r, tol=contact_tol)
-    cut = 1e-3 * s.hrms() if gap_cutoff is None else gap_cutoff
+    cut = defaults.gap_cutoff(s.hrms()) if gap_cutoff is None else gap_cutoff
     prev, was = None, False
     for i, p in enumerate(xs):
         r = solver.solve(pressure=p, initial=None if prev is None else prev.pressure)

@@ -20,6 +20,7 @@ import h5py
 import numpy as np
 
 from homog import SelfAffinePSD
+from homog.cell import extent
 from homog.factors import FactorTable, factor_table
 from homog.io import atomic_h5, provenance
 
@@ -38,22 +39,28 @@ def psd_for(gamma):
 
 
 def run_task(out_dir, gamma, *, n=192, realizations=1, log=print):
-    """One Tripp number: a factor table over 10 nominal pressures; reused if its task file exists."""
-    path = Path(out_dir) / "tasks" / f"gamma_{gamma:g}_n{n}_refine{REFINE}.h5"
+    """One Tripp number: a factor table over 10 nominal pressures; reused if its task file exists.
+
+    ``n`` points per roll-off wavelength; the cell holds ``homog.cell.extent(gamma)`` roll-off wavelengths
+    along x and y (elongated along the long correlation direction: 5 x 1 at gamma = 10, 1 x 5 at 0.1), as
+    ``homog.factor_table`` chooses without shape and size."""
+    kx, ky = extent(gamma)
+    path = Path(out_dir) / "tasks" / f"gamma_{gamma:g}_n{n}_cell{kx}x{ky}_refine{REFINE}.h5"
     if path.exists():
         log(f"gamma = {gamma:g}: reusing {path}")
         return path
     t0 = time.perf_counter()
     psd = psd_for(gamma)
     L = 2 * math.pi / psd.q0
-    tab = factor_table(psd, E_r=E_R, pressures=np.geomspace(3e2, 1.2e5, 10), shape=(n, n), size=(L, L),
+    tab = factor_table(psd, E_r=E_R, pressures=np.geomspace(3e2, 1.2e5, 10), shape=(n * kx, n * ky),
+                       size=(kx * L, ky * L),
                        realizations=realizations, seed=7, truncate=True,  # explicit; recorded in params
                        refine_percolation=REFINE)
     with atomic_h5(path) as f:
         f.attrs["gamma"] = gamma
         tab.to_hdf5(f.create_group("factors"))
         f.attrs["seconds"] = time.perf_counter() - t0
-    log(f"gamma = {gamma:g}: factor table ({n}^2, {realizations} realization(s)) in {time.perf_counter() - t0:.1f} s")
+    log(f"gamma = {gamma:g}: factor table ({n * kx} x {n * ky}, {realizations} realization(s)) in {time.perf_counter() - t0:.1f} s")
     return path
 
 

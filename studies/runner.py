@@ -42,6 +42,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 
+from homog.cell import choose_cell
 from homog.factors import FactorTable, combine_realizations
 from homog.io import atomic_h5, provenance
 
@@ -63,16 +64,14 @@ _SECONDS_PER_LOAD_256 = 0.45
 
 
 def grid_for(psd, *, accuracy, max_grid, cells=1):
-    """(n, L, q1_used): grid points per side, cell size (m), the wavenumber cut-off the grid holds."""
-    ppw = math.ceil(8 * math.sqrt(0.05 / accuracy))
-    L = cells * 2 * math.pi / psd.q0
-    n = ppw * L * psd.q1 / (2 * math.pi)
-    n = max(16, int(2 * math.ceil(n / 2)))
-    q1 = psd.q1
-    if n > max_grid:
-        n = int(max_grid)
-        q1 = 2 * math.pi * n / (ppw * L)
-    return n, L, q1
+    """The :class:`homog.cell.Cell` of a variant: the same choice as ``homog.factor_table`` without shape and
+    size (points per shortest wavelength from the accuracy; elongated along the long correlation direction of
+    an anisotropic spectrum), ``cells`` times longer along each side; q1 cut where ``max_grid`` is reached."""
+    base = choose_cell(psd, accuracy=accuracy, max_points=max_grid)
+    if cells == 1:
+        return base
+    return choose_cell(psd, accuracy=accuracy, max_points=max_grid,
+                       wavelengths=tuple(cells * k for k in base.wavelengths))
 
 
 @dataclass
@@ -135,7 +134,8 @@ def plan(scene: Scene, out) -> Plan:
         psd = scene.psd_of(v)
         q1_used = psd.q1
         if f is not None and "numerical" in f.sources:
-            n, L, q1_used = grid_for(psd, accuracy=f.accuracy, max_grid=f.max_grid, cells=f.cells)
+            cell = grid_for(psd, accuracy=f.accuracy, max_grid=f.max_grid, cells=f.cells)
+            shape, size, q1_used = list(cell.shape), list(cell.size), cell.q1
             if q1_used < psd.q1:
                 notes.append(f"{v}: q1 = {psd.q1:.3g} 1/m needs more than max_grid = {f.max_grid}; truncated to "
                              f"{q1_used:.3g} 1/m (numerical and analytic alike)")
@@ -145,14 +145,15 @@ def plan(scene: Scene, out) -> Plan:
             loads = _loads_needing_cells(psd, q1_used, scene.E_r, f, v, notes)
             if not loads:
                 continue
-            def realization(r, v=v, n=n, L=L, q1=q1_used, loads=loads, directions=directions, psd=psd):
-                payload = dict(kind="numerical", psd=psd.parameters(), q1=q1, E_r=scene.E_r, n=n, L=L,
+            def realization(r, v=v, shape=shape, size=size, q1=q1_used, loads=loads, directions=directions,
+                            psd=psd):
+                payload = dict(kind="numerical", psd=psd.parameters(), q1=q1, E_r=scene.E_r, shape=shape, size=size,
                                loads=loads, seed=scene.seed + r, case=f.case, gap_cutoff=f.gap_cutoff,
                                directions=directions, contact_tol=contact_tol_for(f.accuracy))
                 if f.refine_percolation:  # every realization refines where the first one stops percolating
                     payload.update(refine_percolation=f.refine_percolation, refine_seed=scene.seed)
-                cost = (_SECONDS_PER_LOAD_256 * (len(loads) + f.refine_percolation) * (n / 256) ** 2 * math.log(n)
-                        / math.log(256))
+                cost = (_SECONDS_PER_LOAD_256 * (len(loads) + f.refine_percolation)
+                        * (shape[0] * shape[1] / 256 ** 2) * math.log(max(shape)) / math.log(256))
                 t = Task(id=f"numerical/{v}/r{r}", kind="numerical", variant=v, payload=payload, cost=cost,
                          path=Path())
                 t.path = _task_path(tdir, t)
@@ -347,7 +348,7 @@ def execute(payload: dict, path: str, needs: dict | None = None) -> str:
             tab.to_hdf5(f.create_group("factors"))
         elif kind == "numerical":
             tab = factor_table(psd, E_r=payload["E_r"], pressures=np.array(payload["loads"]) * payload["E_r"]
-                               * psd.rms_slope, shape=(payload["n"], payload["n"]), size=(payload["L"],) * 2,
+                               * psd.rms_slope, shape=tuple(payload["shape"]), size=tuple(payload["size"]),
                                seed=payload["seed"], case=payload["case"], gap_cutoff=payload["gap_cutoff"] * psd.hrms,
                                truncate=True, directions=tuple(payload["directions"]),
                                contact_tol=payload.get("contact_tol"),
@@ -551,7 +552,7 @@ def merge(p: Plan) -> Path:
                 # wavelength ~ 0.05 (measured for phi_p: 9e-3 at 8 points, 3e-2 at 4; benchmarks/reynolds.py)
                 pay = num[0].payload
                 if "q1" in pay:  # synthetic spectra (a measured map's own grid has no such model)
-                    ppw = pay["n"] * 2 * math.pi / (pay["L"] * pay["q1"])
+                    ppw = pay["shape"][0] * 2 * math.pi / (pay["size"][0] * pay["q1"])
                     gn.attrs["discretisation_error_model"] = 0.05 * (8.0 / ppw) ** 2
             for t in p.tasks:
                 if t.variant != v or t.kind == "numerical":

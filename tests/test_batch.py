@@ -1,5 +1,6 @@
 """Scenes, planning, executors, shards, kill-and-resume (studies.scene, studies.runner, homog CLI)."""
 import hashlib
+import math
 import os
 import signal
 import subprocess
@@ -102,7 +103,7 @@ def test_plan_skips_what_the_scene_does_not_need(tmp_path):
     num = {t.id: t for t in p.tasks if t.kind == "numerical"}
     assert num["numerical/iso/r0"].payload["directions"] == ["x"]          # isotropic: no y problems
     assert num["numerical/ridges/r0"].payload["directions"] == ["x", "y"]
-    assert num["numerical/iso/r0"].payload["n"] == 64                      # 8 points per shortest wavelength
+    assert num["numerical/iso/r0"].payload["shape"] == [64, 64]            # 8 points per shortest wavelength
     # a Stribeck curve on analytic factors plans no contact solve at all
     text = SMALL.split("[factors]")[0] + ('[stribeck]\nfactors = "analytic"\nspeeds = { min = 0.1, max = 1.0, n = 2 }'
                                           '\nnodes = 61\n')
@@ -111,9 +112,13 @@ def test_plan_skips_what_the_scene_does_not_need(tmp_path):
     assert "no contact solves" in p2.describe()
     # grid from the accuracy: second order -> 4x the accuracy needs 2x the points; max_grid truncates q1
     psd = sc.psd_of("iso")
-    assert grid_for(psd, accuracy=0.05 / 4, max_grid=4096)[0] == 128
-    n, _, q1 = grid_for(psd, accuracy=0.05 / 4, max_grid=64)
-    assert n == 64 and q1 == pytest.approx(psd.q1 / 2)
+    assert grid_for(psd, accuracy=0.05 / 4, max_grid=4096).shape == (128, 128)
+    cell = grid_for(psd, accuracy=0.05 / 4, max_grid=64)
+    assert cell.shape == (64, 64) and cell.q1 == pytest.approx(psd.q1 / 2) and cell.truncated
+    # an anisotropic variant gets a cell elongated along its long correlation direction (homog.cell)
+    ridges = sc.psd_of("ridges")
+    c = grid_for(ridges, accuracy=0.05, max_grid=4096)
+    assert c.wavelengths == (math.ceil(max(1, ridges.tripp / 2)), math.ceil(max(1, 1 / (2 * ridges.tripp))))
 
 
 def test_serial_run_reuses_finished_tasks(tmp_path, capsys):
