@@ -24,7 +24,7 @@ from .psd import SelfAffinePSD
 from .reference import flow_factor_asymptotes
 from .reynolds import cell_factors
 from .topology import percolation
-from .surface import generate_surface
+from .surface import Surface, generate_surface
 
 __all__ = ["FactorTable", "factor_table", "surface_factor_table", "combine_realizations"]
 
@@ -48,6 +48,7 @@ class FactorTable:
     D: float
     case: str = "A"
     params: dict = field(default_factory=dict)
+    discretisation: dict = field(default_factory=dict)  # <name>: |full grid - half grid| per row (factor_table)
 
     @property
     def u_over_h(self):
@@ -111,6 +112,15 @@ class FactorTable:
     def error(self, name: str) -> np.ndarray:
         """Standard error of the mean of column ``name`` across realizations."""
         return self.errors[name]
+
+    def total_error(self, name: str) -> np.ndarray:
+        """Sampling and discretisation errors of column ``name`` combined in quadrature (per row).  The
+        discretisation part is the change from a half-resolution grid of the same surface
+        (``factor_table(discretisation_check=True)``; zero when the table has none): an upper bound of the
+        remaining grid error for a quantity converging at first order or faster, which phi_f, phi_p, phi_s and
+        phi_fp do (docs/rim.md); phi_fs converges more slowly and its error can exceed it."""
+        d = self.discretisation.get(name, np.zeros_like(self.mean_gap))
+        return np.hypot(self.errors[name], d)
 
     SAMPLED = ("phi_p_xx", "phi_p_yy", "phi_s", "phi_f", "phi_fs", "phi_fp")
 
@@ -298,16 +308,22 @@ class FactorTable:
             d.attrs["units"] = units.get(k, "1")
         for k, v in self.errors.items():
             group.create_dataset(k + "_err", data=v)
+        for k, v in self.discretisation.items():
+            group.create_dataset(k + "_disc", data=v)
 
     @classmethod
     def from_hdf5(cls, group) -> "FactorTable":
-        cols, errs = {}, {}
+        cols, errs, disc = {}, {}, {}
         for k in group:
             if k == "mean_gap":
                 continue
-            (errs if k.endswith("_err") else cols)[k[:-4] if k.endswith("_err") else k] = group[k][()]
+            if k.endswith("_disc"):
+                disc[k[:-5]] = group[k][()]
+            else:
+                (errs if k.endswith("_err") else cols)[k[:-4] if k.endswith("_err") else k] = group[k][()]
         return cls(mean_gap=group["mean_gap"][()], hrms=float(group.attrs["hrms"]), columns=cols, errors=errs,
-                   D=float(group.attrs["D"]), case=str(group.attrs["case"]), params=json.loads(group.attrs["params"]))
+                   D=float(group.attrs["D"]), case=str(group.attrs["case"]), params=json.loads(group.attrs["params"]),
+                   discretisation=disc)
 
 
 class _CouetteSpline:
@@ -336,7 +352,7 @@ def _row(f, p_cont):
 def factor_table(psd: SelfAffinePSD, *, E_r=None, pressures=None, separations=None, shape=None, size=None,
                  realizations=1, seed=0, case="A", truncate=False, rigid=False, gap_cutoff=None, contact_tol=None,
                  progress=None, directions=("x", "y"), refine_percolation=0, refine_seed=None, accuracy=0.05,
-                 max_points=2048) -> FactorTable:
+                 max_points=2048, discretisation_check=False) -> FactorTable:
     """Numerical factor table of a PSD: contact load path + Reynolds cell problems per realization.
 
     ``shape`` (nx, ny) and ``size`` (Lx, Ly, m) may be omitted together: the cell is then chosen from the
@@ -344,6 +360,12 @@ def factor_table(psd: SelfAffinePSD, *, E_r=None, pressures=None, separations=No
     accuracy, and a cell elongated along the long correlation direction of an anisotropic spectrum (4 x 1
     roll-off wavelengths at gamma = 8); a spectrum beyond ``max_points`` per side is truncated at the grid.
     ``params["shape"]``, ``params["size"]`` and ``params["cell"]`` record the choice.
+
+    ``discretisation_check=True`` (elastic mode) solves the first realization once more on a grid of half the
+    points per side, Fourier-truncated from the same surface (it must hold the spectrum: >= 4 points per
+    shortest wavelength on the full grid), and stores |full - half| per row and column in
+    ``table.discretisation`` (``mean_gap`` at equal pressure included): the grid part of
+    :meth:`FactorTable.total_error`.  It costs about a quarter of one realization.
 
     Elastic mode (default): ``pressures`` (Pa, nominal contact pressure) with ``E_r`` (Pa); each
     realization runs one warm-started contact load path.  Rigid mode (``rigid=True``): ``separations``
@@ -413,7 +435,41 @@ def factor_table(psd: SelfAffinePSD, *, E_r=None, pressures=None, separations=No
                   refine_seed=(seed if refine_seed is None else int(refine_seed)) if refine else None)
     if cell is not None:
         params.update(cell=cell.as_params(), accuracy=float(accuracy))
-    return combine_realizations(tables, params=params)
+    out = combine_realizations(tables, params=params)
+    if discretisation_check:
+        if rigid:
+            raise ValueError("discretisation_check needs elastic mode (pressures)")
+        s = generate_surface(psd, shape, size, seed=seed, truncate=truncate)
+        coarse = _surface_table(_fourier_coarsen(s), xs, E_r=E_r, rigid=False, case=case, gap_cutoff=gap_cutoff,
+                                contact_tol=contact_tol, directions=directions)
+        fine = tables[0]
+        disc = {k: np.abs(fine.columns[k] - coarse.columns[k]) for k in fine.columns}
+        disc["mean_gap"] = np.abs(fine.mean_gap - coarse.mean_gap)
+        params["discretisation_shape"] = [n // 2 for n in shape]
+        out = FactorTable(mean_gap=out.mean_gap, hrms=out.hrms, columns=out.columns, errors=out.errors, D=out.D,
+                          case=out.case, params=params, discretisation=disc)
+    return out
+
+
+def _fourier_coarsen(s):
+    """The same periodic surface on a grid of half the points per side (its Fourier series truncated; exact
+    when the spectrum lies below the coarse grid's Nyquist wavenumber, else a ValueError)."""
+    nx, ny = s.heights.shape
+    if nx % 4 or ny % 4:
+        raise ValueError(f"discretisation_check needs grid sides divisible by 4, got shape = {(nx, ny)!r}")
+    mx, my = nx // 2, ny // 2
+    H = np.fft.rfft2(s.heights)
+    kx = np.fft.fftfreq(nx, 1.0 / nx)
+    ky = np.arange(ny // 2 + 1)
+    outside = (np.abs(kx)[:, None] >= mx // 2) | (ky[None, :] >= my // 2)
+    if np.any(np.abs(H[outside]) > 1e-12 * np.abs(H).max()):
+        raise ValueError(f"discretisation_check: the spectrum does not fit the {mx} x {my} half grid (it needs "
+                         ">= 4 points per shortest wavelength on the full grid)")
+    Z = np.zeros((mx, my // 2 + 1), complex)
+    Z[:mx // 2, :my // 2] = H[:mx // 2, :my // 2]
+    Z[-(mx // 2):, :my // 2] = H[-(mx // 2):, :my // 2]
+    h = np.fft.irfft2(Z * (mx * my) / (nx * ny), s=(mx, my))
+    return Surface.from_array(h, s.size)
 
 
 def _surface_table(s, xs, *, E_r, rigid, case, gap_cutoff, contact_tol, directions, progress=None) -> FactorTable:

@@ -194,3 +194,31 @@ def test_refined_loads_bracket_the_percolation_threshold():
         factor_table(psd, separations=[1.0], rigid=True, refine_percolation=2, shape=(32, 32), size=(1.0, 1.0))
     with pytest.raises(ValueError, match="increasing"):
         factor_table(psd, pressures=p[::-1], refine_percolation=2, **kw)
+
+
+@pytest.mark.slow
+def test_the_half_grid_estimate_bounds_the_grid_error_of_a_table():
+    # the discretisation part of FactorTable.total_error is |full - half| at the full grid (8 points per
+    # shortest wavelength here).  Against the same surface at 32 points per wavelength (Fourier-resampled),
+    # measured true/estimate: phi_p 0.37-0.39 (second order: 1/3), phi_f 0.10-0.37, area 0.06-0.28,
+    # phi_s 0.51-0.58, phi_fp 0.53-0.58 (seed 0; seed 1 gave up to 0.89 for phi_s and 1.05 for phi_fp, whence
+    # their 1.5).  phi_fs is left out: it does not converge at first order (docs/rim.md)
+    import math
+
+    from homog import SelfAffinePSD, generate_surface
+    from homog.factors import _fourier_coarsen, surface_factor_table
+
+    q0 = 2e3
+    psd = SelfAffinePSD(q0=q0, qr=4 * q0, q1=16 * q0, hurst=0.8, hrms=1e-6)
+    E_r = 6.67e6
+    p = np.array([0.01, 0.03, 0.08]) * E_r * psd.rms_slope
+    s = generate_surface(psd, shape=(512, 512), size=(2 * math.pi / q0,) * 2, seed=0)
+    s256 = _fourier_coarsen(s)
+    s128 = _fourier_coarsen(s256)
+    s64 = _fourier_coarsen(s128)
+    ref, full, half = (surface_factor_table(x, E_r=E_r, pressures=p, directions=("x",)) for x in (s, s128, s64))
+    for name, bound in (("phi_p_xx", 1.0), ("phi_f", 1.0), ("area_fraction", 1.0), ("phi_s", 1.5),
+                        ("phi_fp", 1.5)):
+        est = np.abs(full.columns[name] - half.columns[name])
+        true = np.abs(full.columns[name] - ref.columns[name])
+        assert np.all(true <= bound * est), (name, true, est)
