@@ -1,6 +1,7 @@
 """``python -m benchmarks [NAME ...]``: run benchmarks (default: all), print ratios, write JSON.
 
-Names: surfaces, contact, reynolds, rim (grid convergence of the shear factors), meanfield, linecontact, adaptive, stress (every parameter set of the paper
+Names: surfaces, contact, reynolds, rim (grid convergence of the shear factors), cellsize (cells for
+anisotropic roughness), meanfield, linecontact, adaptive, stress (every parameter set of the paper
 through the line contact, 1e-6 .. 10 m/s), symmetry (random cells and contacts against the symmetries of the
 discrete problems and against enumerated exact solutions); ``plot`` redraws the error-vs-time PNGs from
 the JSON files (also done after every run).
@@ -8,7 +9,7 @@ the JSON files (also done after every run).
 import importlib
 import sys
 
-ALL = ("surfaces", "contact", "reynolds", "rim", "meanfield", "linecontact", "adaptive", "stress", "symmetry")
+ALL = ("surfaces", "contact", "reynolds", "rim", "cellsize", "meanfield", "linecontact", "adaptive", "stress", "symmetry")
 
 
 def main(argv=None):

@@ -14,9 +14,12 @@ Two lengths decide a cell (docs/rim.md, "The cell of an anisotropic surface"):
   cells of Lx x Ly roll-off wavelengths, 4 seeds, 128 points per roll-off wavelength), phi_p,xx =
   2.03 +- 0.22 (1 x 1), 1.00 +- 0.20 (2 x 1), 0.69 +- 0.10 (4 x 1), 0.74 +- 0.05 (8 x 1), 0.74 +- 0.04 (16 x 1),
   0.64 +- 0.05 (32 x 1), 0.72 +- 0.03 (8 x 2); phi_s -0.35 / -0.47 / -0.51 / -0.50 / -0.51 / -0.52 / -0.51.
+  gamma = 1/8 mirrors it (phi_p,yy 1.95 +- 0.47 / 1.23 +- 0.09 / 0.78 +- 0.20 / 0.66 +- 0.04 / 0.64 +- 0.05 in
+  1 x 1 ... 1 x 16); at gamma = 1, 1 x 1 / 2 x 2 / 4 x 4 give phi_p,xx 0.214 +- 0.030 / 0.232 +- 0.025 /
+  0.216 +- 0.013 (within the sampling error; u/h_rms 0.743 / 0.728 / 0.732, the one-wavelength cell 1.5 % high).
   The cell is therefore ceil(max(1, gamma / 2)) roll-off wavelengths along x and ceil(max(1, 1 / (2 gamma)))
   along y (the mirror rule for gamma < 1): 4 x 1 at gamma = 8, which lies within its sampling error of the
-  4x longer cell.
+  4x longer cell (tests/test_rim.py).  ``python -m benchmarks cellsize`` repeats the study.
 
 A spectrum that would need more than ``max_points`` points along a side is truncated at the grid (q1 lowered
 to what the grid resolves), and the cell says so.

@@ -101,3 +101,29 @@ def test_phi_f_converges_under_grid_refinement_on_a_band_limited_surface():
     assert abs(phi[2] / phi[1] - 1) <= 0.01
     assert abs(phi[2] - phi[1]) < abs(phi[1] - phi[0])
     assert abs(grid[2] / grid[1] - 1) > 0.05  # the sum this replaces had not converged
+
+
+@pytest.mark.slow
+def test_default_cell_of_an_anisotropic_surface_is_within_its_error_of_a_longer_cell():
+    # gamma = 8 (ridges along x): homog.cell's rule gives 4 x 1 roll-off wavelengths.  Measured with these seeds
+    # (benchmarks/cellsize.py): phi_p,xx = 0.69 +- 0.10 there, 0.74 +- 0.04 in a cell 4x longer along x, and
+    # 2.03 +- 0.22 in the one-wavelength square cell of the earlier default, where channels ran straight
+    # through the periodic cell.  "Within its error": the difference within twice its standard error
+    from homog import factor_table
+
+    q0 = 2e3
+    psd = SelfAffinePSD(q0=q0, qr=4 * q0, q1=16 * q0, hurst=0.8, hrms=1e-6, tripp=8.0)
+    E_r = 6.67e6
+    p = [0.08 * E_r * psd.rms_slope]
+    lam0 = 2 * math.pi / q0
+    default = factor_table(psd, E_r=E_r, pressures=p, realizations=4)
+    assert default.params["cell"]["wavelengths"] == [4, 1] and default.params["shape"] == [512, 128]
+    longer = factor_table(psd, E_r=E_r, pressures=p, realizations=4, shape=(2048, 128), size=(16 * lam0, lam0))
+    square = factor_table(psd, E_r=E_r, pressures=p, realizations=4, shape=(128, 128), size=(lam0, lam0))
+
+    def close(a, b, name):
+        d = abs(a.columns[name][0] - b.columns[name][0])
+        return d <= 2 * math.hypot(a.errors[name][0], b.errors[name][0])
+
+    assert close(default, longer, "phi_p_xx") and close(default, longer, "phi_s")
+    assert not close(square, longer, "phi_p_xx")  # the old one-wavelength cell fails the same check
