@@ -1,9 +1,11 @@
 """Numerical homogenisation against Persson's mean-field theory, on the same truncated spectrum.
 
 For gamma = 1/8, 1, 8 (same angular-averaged PSD, q0 = 2e3, qr = 8e3, q1 = 6.4e4 1/m, H = 0.8,
-h_rms = 1 um, E_r = 6.67 MPa; one roll-off wavelength 2 pi/q0 per cell, ``n`` points per side -- 8 per
-shortest wavelength at n = 256): numerical factor tables over nominal pressures p/(E_r m2^0.5) = 3e-3 .. 0.3,
-and the analytic tables at the numerical mean separations.  Compared:
+h_rms = 1 um, E_r = 6.67 MPa; ``n`` points per roll-off wavelength 2 pi/q0 -- 8 per shortest wavelength at
+n = 256 -- and the cell of homog.cell: 1 x 1 roll-off wavelengths at gamma = 1, elongated 4 x 1 / 1 x 4 along
+the ridges at gamma = 8 / 1/8): numerical factor tables over nominal pressures p/(E_r m2^0.5) = 3e-3 .. 0.3,
+with sampling and half-grid discretisation errors (FactorTable.total_error), and the analytic tables at the
+numerical mean separations, same gap cutoff (homog.defaults).  Compared:
 
 * at equal pressure: u(p) and A/A0 (contact mechanics alone);
 * at equal mean separation: phi_p (xx, yy), phi_s, phi_f, phi_fs, phi_fp (effective medium, ``shear="emt"``,
@@ -23,6 +25,7 @@ from pathlib import Path
 import numpy as np
 
 from homog import SelfAffinePSD
+from homog.cell import extent
 from homog.factors import factor_table
 from homog.io import atomic_h5, provenance
 from meanfield.flowfactors import persson_table
@@ -42,9 +45,11 @@ def compare(gamma, *, n=256, realizations=4, seed=3, loads=LOADS) -> dict:
     """Numerical and analytic tables of one Tripp number, and their ratios (dict of arrays)."""
     psd = psd_for(gamma)
     L = 2 * math.pi / psd.q0
+    kx, ky = extent(gamma)
     t0 = time.perf_counter()
-    num = factor_table(psd, E_r=E_R, pressures=loads * E_R * psd.rms_slope, shape=(n, n), size=(L, L),
-                       realizations=realizations, seed=seed, truncate=True)
+    num = factor_table(psd, E_r=E_R, pressures=loads * E_R * psd.rms_slope, shape=(n * kx, n * ky),
+                       size=(kx * L, ky * L), realizations=realizations, seed=seed, truncate=True,
+                       discretisation_check=True)
     seconds = time.perf_counter() - t0
     emt = persson_table(psd, E_r=E_R, separations=num.mean_gap, shear="emt")
     paper = persson_table(psd, E_r=E_R, separations=num.mean_gap, shear="paper")
@@ -77,26 +82,56 @@ def run(out_dir, *, n=256, realizations=4, log=print):
     return res
 
 
+def inside(num, ana, name) -> np.ndarray:
+    """Rows where the analytic value lies within twice the numerical total error (sampling and grid)."""
+    return np.abs(ana.columns[name] - num.columns[name]) <= 2 * num.total_error(name)
+
+
 def table_markdown(res, *, n, realizations) -> str:
-    lines = [f"# Numerical ({n}^2, {realizations} realizations) vs Persson theory, same truncated PSD",
-             "", "Ratios analytic/numerical: u and A at equal pressure; factors at equal mean separation "
-             "(EMT = effective medium; eq = the paper's eqs 19, 20).", ""]
+    lines = [f"# Numerical ({n} points per roll-off wavelength, {realizations} realizations) vs Persson theory, "
+             "same truncated PSD, same gap cutoff", "",
+             "Ratios analytic/numerical: u and A at equal pressure; factors at equal mean separation "
+             "(EMT = effective medium; eq = the paper's eqs 19, 20).  Numerical values carry ± their total error "
+             "(sampling and half-grid discretisation, `FactorTable.total_error`); φfs's error bar understates its "
+             "grid error (docs/rim.md).  A `*` marks an analytic value within twice the numerical error.", ""]
     head = ("| u/h | A/A0 num | u ana/num | A ana/num | φp,xx num / ana | φp,yy num / ana | φs num / ana | "
             "φf num / ana | φfs num / EMT / eq19 | φfp num / EMT / eq20 |")
+
+    def cell(c, e, i, name):
+        return f"{c.columns[name][i]:.3f} ± {c.total_error(name)[i]:.3f}"
+
+    summary = {}
     for g, r in res.items():
         num, emt, pap = r["num"], r["emt"], r["paper"]
-        lines += [f"## γ = {g:g} (D = {num.D:.3f} measured, {emt.D:.3f} analytic)", "", head,
+        shape = "x".join(str(s) for s in num.params["shape"])
+        lines += [f"## γ = {g:g} (D = {num.D:.3f} measured, {emt.D:.3f} analytic; cell {shape})", "", head,
                   "|" + "---|" * 10]
+        ins = {k: inside(num, emt, k) for k in COLUMNS}
+        ins_eq = {k: inside(num, pap, k) for k in ("phi_fs", "phi_fp")}
+        for k in COLUMNS:
+            summary.setdefault(k, []).append((g, int(ins[k].sum()), len(num.mean_gap)))
+        for k in ("phi_fs", "phi_fp"):
+            summary.setdefault(k + "_eq", []).append((g, int(ins_eq[k].sum()), len(num.mean_gap)))
         for i in range(len(num.mean_gap)):
-            c, a, b = num.columns, emt.columns, pap.columns
+            a, b = emt.columns, pap.columns
+            m = {k: "*" if ins[k][i] else "" for k in COLUMNS}
+            me = {k: "*" if ins_eq[k][i] else "" for k in ("phi_fs", "phi_fp")}
             lines.append(
-                f"| {num.u_over_h[i]:.3f} | {c['area_fraction'][i]:.4f} | {r['u_ratio'][i]:.3f} | "
-                f"{r['area_ratio'][i]:.3f} | {c['phi_p_xx'][i]:.3f} / {a['phi_p_xx'][i]:.3f} | "
-                f"{c['phi_p_yy'][i]:.3f} / {a['phi_p_yy'][i]:.3f} | {c['phi_s'][i]:.3f} / {a['phi_s'][i]:.3f} | "
-                f"{c['phi_f'][i]:.3f} / {a['phi_f'][i]:.3f} | "
-                f"{c['phi_fs'][i]:.3f} / {a['phi_fs'][i]:.3f} / {b['phi_fs'][i]:.3f} | "
-                f"{c['phi_fp'][i]:.3f} / {a['phi_fp'][i]:.3f} / {b['phi_fp'][i]:.3f} |")
+                f"| {num.u_over_h[i]:.3f} | {num.columns['area_fraction'][i]:.4f} | {r['u_ratio'][i]:.3f} | "
+                f"{r['area_ratio'][i]:.3f} | {cell(num, None, i, 'phi_p_xx')} / {a['phi_p_xx'][i]:.3f}{m['phi_p_xx']} | "
+                f"{cell(num, None, i, 'phi_p_yy')} / {a['phi_p_yy'][i]:.3f}{m['phi_p_yy']} | "
+                f"{cell(num, None, i, 'phi_s')} / {a['phi_s'][i]:.3f}{m['phi_s']} | "
+                f"{cell(num, None, i, 'phi_f')} / {a['phi_f'][i]:.3f}{m['phi_f']} | "
+                f"{cell(num, None, i, 'phi_fs')} / {a['phi_fs'][i]:.3f}{m['phi_fs']} / {b['phi_fs'][i]:.3f}{me['phi_fs']} | "
+                f"{cell(num, None, i, 'phi_fp')} / {a['phi_fp'][i]:.3f}{m['phi_fp']} / {b['phi_fp'][i]:.3f}{me['phi_fp']} |")
         lines.append("")
+    lines += ["## Where Persson theory is inside the numerical error bars", "",
+              "Rows (of each γ's loads) with the analytic value within twice the numerical total error:", "",
+              "| factor | " + " | ".join(f"γ = {g:g}" for g in res) + " |", "|---|" + "---|" * len(res)]
+    for k, v in summary.items():
+        label = k.replace("_eq", " (eqs 19/20)") if k.endswith("_eq") else k + (" (EMT)" if k in ("phi_fs", "phi_fp") else "")
+        lines.append(f"| {label} | " + " | ".join(f"{a} / {b}" for _, a, b in v) + " |")
+    lines.append("")
     return "\n".join(lines)
 
 
@@ -117,7 +152,8 @@ def plot(res, path):
         ax[0].plot(x, r["u_ratio"], "o-", color=c, label=f"γ = {g:g}")
         ax[1].plot(x, r["area_ratio"], "o-", color=c, label=f"γ = {g:g}")
         for a, k in zip(ax[2:], names):
-            a.errorbar(x, num.columns[k], yerr=num.error(k), fmt="o", color=c, ms=4, label=f"numerical γ = {g:g}")
+            a.errorbar(x, num.columns[k], yerr=num.total_error(k), fmt="o", color=c, ms=4,
+                       label=f"numerical γ = {g:g}")
             a.plot(emt.u_over_h, emt.columns[k], "-", color=c, label="EMT")
             if k in ("phi_fs", "phi_fp"):
                 a.plot(pap.u_over_h, pap.columns[k], ":", color=c, label="eqs 19/20")

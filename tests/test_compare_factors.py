@@ -1,6 +1,7 @@
 """Numerical homogenisation against Persson's theory on the same truncated spectrum (studies.compare_factors).
 
-192^2 cells, 2 realizations, gamma = 1/8, 1, 8 (~15 s).  The assertions are the published statements about
+192 points per roll-off wavelength, the cells of homog.cell (192^2 at gamma = 1, 768 x 192 and 192 x 768 along
+the ridges of gamma = 8, 1/8), 2 realizations (~60 s).  The assertions are the published statements about
 where Persson's theory is right and where it is known to be off; the full table (256^2 x 4) is written by
 ``python -m studies.compare_factors`` and quoted in the README.
 """
@@ -45,10 +46,16 @@ def test_percolation_thresholds(res):
     r = res[1.0]
     i = int(np.argmin(np.abs(r["num"].area_fraction - 0.33)))
     assert r["num"].phi_p_xx[i] < 0.03 and r["emt"].phi_p_xx[i] > 0.15
-    # anisotropy: the threshold depends on the direction (Wang & Mueser 2021): along the ridges the cell still
-    # conducts beyond A/A0 = 1/2, far above the effective medium's isotropic threshold
-    assert res[8.0]["num"].phi_p_xx[-1] > 2 * res[8.0]["emt"].phi_p_xx[-1]
-    assert res[1 / 8]["num"].phi_p_yy[-1] > res[1 / 8]["emt"].phi_p_yy[-1]
+    # anisotropy: near the threshold the flow along the ridges outlasts the flow across them (Wang & Mueser 2021).
+    # Measured in the cells of homog.cell (4 x 1 roll-off wavelengths along the ridges): at A/A0 = 0.33,
+    # phi_p along the ridges 0.059 (gamma = 8) and 0.19 (1/8), across them 3e-4 and 0; at A/A0 = 0.55 neither
+    # conducts.  (In the one-wavelength square cell of before, channels ran straight through the periodic cell
+    # and phi_p,xx was 4.6 at A/A0 = 0.54: a finite-cell artefact.)
+    for g, along, across in ((8.0, "phi_p_xx", "phi_p_yy"), (1 / 8, "phi_p_yy", "phi_p_xx")):
+        t = res[g]["num"]
+        i = int(np.argmin(np.abs(t.area_fraction - 0.33)))
+        assert t.columns[along][i] > 0.02 and t.columns[along][i] > 50 * t.columns[across][i], g
+        assert t.columns[along][-1] == 0.0 and t.area_fraction[-1] > 0.5, g
 
 
 def test_tripp_number_trends_agree(res):
