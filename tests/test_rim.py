@@ -127,3 +127,28 @@ def test_default_cell_of_an_anisotropic_surface_is_within_its_error_of_a_longer_
 
     assert close(default, longer, "phi_p_xx") and close(default, longer, "phi_s")
     assert not close(square, longer, "phi_p_xx")  # the old one-wavelength cell fails the same check
+
+
+def test_numerical_parameters_move_neither_side_beyond_its_stated_error():
+    # the same regularisation on both sides (gap_cutoff = 1 nm, the default 1e-3 h_rms); a numerical parameter
+    # alone must not move phi_f beyond the error each side states.  Analytic: the quadrature (twice the
+    # wavenumber panels, four times the separation bins) -- the meanfield benchmark states 2.4e-3 of each
+    # column against a 10x refined quadrature (measured here 2.4e-4 .. 8.4e-4).  Numerical: the Gauss points
+    # of the rim quadrature, 16 against 64 -- measured 3e-4 on a 1024^2 contact gap, 1e-3 allowed
+    from meanfield import persson_table
+
+    uc = 1e-9
+    psd = SelfAffinePSD(q0=2e3, qr=2e5, q1=7.8e9, hurst=0.8, hrms=1e-6)
+    sep = np.array([0.5, 1.0, 2.0]) * 1e-6
+    a = persson_table(psd, E_r=6.67e6, separations=sep, gap_cutoff=uc)
+    b = persson_table(psd, E_r=6.67e6, separations=sep, gap_cutoff=uc, panels_per_decade=24, bins_per_decade=120)
+    np.testing.assert_allclose(b.phi_f, a.phi_f, rtol=2.4e-3)
+    k = 2 * math.pi / L
+    band = SelfAffinePSD(q0=2 * k, qr=4 * k, q1=32 * k, hurst=0.8, hrms=1e-6)
+    s = generate_surface(band, shape=(256, 256), size=(L, L), seed=3)
+    r = solve_contact(s, E_r=6.67e6, pressure=0.02 * 6.67e6 * band.rms_slope)
+    f16 = rim_quadrature(r.gap, gap_cutoff=uc, points=16).inverse_gap
+    f64 = rim_quadrature(r.gap, gap_cutoff=uc, points=64).inverse_gap
+    assert f16 == pytest.approx(f64, rel=1e-3)
+    f = cell_factors(r, hrms=band.hrms, gap_cutoff=uc, directions=("x",))
+    assert f.gap_cutoff == uc and f.phi_f == pytest.approx(r.mean_gap * f16, rel=1e-12)
