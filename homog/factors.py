@@ -141,7 +141,7 @@ class FactorTable:
         Inside the table: monotone cubic (PCHIP) in u_mean, log(p_cont) for the pressure, and phi_s through
         the Couette flux ratio 1 + h_rms phi_s / u_mean (so the mean Couette flux never changes sign between
         rows and is exactly zero between sealed rows, case A).
-        Above it: the large-separation asymptotes of THEORY.md, matched continuously
+        Above it: the large-separation asymptotes of docs/theory.md (§Asymptotes), matched continuously
         (the table-minus-asymptote difference decays as (u_last/u)^4).  Below it:
         the last value is held, phi_s scales with u_mean (the Couette flux keeps its sign) and p_cont
         follows a power law u^-m with the end slope (it diverges as u -> 0).  Never NaN.

@@ -1,6 +1,6 @@
 """Power spectral densities of self-affine rough surfaces, with analytic statistics.
 
-Conventions (see THEORY.md): the 2-D PSD is
+Conventions (docs/theory.md, §Conventions, §Anisotropy): the 2-D PSD is
 ``C(q) = (2 pi)^-2 \\int d^2x <h(0) h(x)> exp(-i q.x)`` so that
 ``h_rms^2 = \\int d^2q C(q)``; wavenumbers are angular (1/m), heights in m,
 ``C`` in m^4.  x (axis 0) is the sliding direction.

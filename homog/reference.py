@@ -99,7 +99,7 @@ def full_contact_pressure(heights, size, *, E_r, p_mean):
 
 # ----------------------------------------------------------------------------- flow factors
 def flow_factor_asymptotes(u_over_h, *, D, case="A") -> dict:
-    """Large-separation asymptotes of the factors (THEORY.md, exact to O(s^2), s = h_rms / u_mean).
+    """Large-separation asymptotes of the factors (docs/theory.md, §Asymptotes; exact to O(s^2), s = h_rms / u_mean).
 
     phi_p = 1 + 3 (1 - 3 D) s^2 (along x; D = <qx^2/q^2>_C), phi_fp = 1 - 3 D s^2, phi_fs = 3 D s^2,
     phi_s = -3 D s (case A; +3 D s in case B), phi_f = 1 + s^2 + 3 s^4 (Gaussian heights).
@@ -115,7 +115,7 @@ def flow_factor_asymptotes(u_over_h, *, D, case="A") -> dict:
 
 def patir_cheng_pressure(H, *, tripp=1.0):
     """Patir & Cheng (1978) pressure flow factor phi_x(h/sigma) for rigid Gaussian surfaces, defined with
-    the *nominal* separation h: flux = -phi_x h^3 / (12 eta) dp/dx.  Rows of THEORY.md (gamma = 1/3, 1, 3)."""
+    the *nominal* separation h: flux = -phi_x h^3 / (12 eta) dp/dx.  Rows of docs/theory.md, §Patir–Cheng (gamma = 1/3, 1, 3)."""
     H = np.asarray(H, dtype=float)
     table = {1.0: (0.90, 0.56), 1 / 3: (1.18, 0.42), 3.0: (0.225, 1.5)}
     key = min(table, key=lambda g: abs(g - tripp))

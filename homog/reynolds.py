@@ -13,7 +13,7 @@ the two half cells in series, which is exact for stripes:
 * Couette gap  ``c_f = (u_a^-2 + u_b^-2) / (u_a^-3 + u_b^-3)``,
 
 and ``<u dp/dx>`` is averaged over the x faces as ``c_f * (total face pressure
-gradient)``.  With these face quantities the reciprocity theorem of THEORY.md,
+gradient)``.  With these face quantities the reciprocity theorem (docs/theory.md, §Reciprocity),
 ``phi_s = (u_mean / h_rms)(phi_fp - 1)`` (case A), holds to solver tolerance.
 
 Cells with ``u < gap_cutoff`` are impermeable (contact).  Each connected fluid

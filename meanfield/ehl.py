@@ -39,7 +39,7 @@ from homog.errors import NoConvergence
 
 __all__ = ["moes_groups", "martin_film", "soft_ehl_inlet", "soft_ehl_central_film", "InletSolution"]
 
-MARTIN_REYNOLDS = 4.895  # w h0 / (eta u_m R), Reynolds (Swift-Stieber) outlet [lit: Martin 1916; THEORY.md]
+MARTIN_REYNOLDS = 4.895  # w h0 / (eta u_m R), Reynolds (Swift-Stieber) outlet [lit: Martin 1916; docs/theory.md, §Rigid isoviscous]
 
 
 def moes_groups(*, load, radius, E_r, eta, speed):

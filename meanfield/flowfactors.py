@@ -14,7 +14,7 @@ phi_p,ii = K_i / u^3 this
   * reproduces the exact O(s^2) asymptote phi_p = 1 + 3 (1 - 3D) s^2 with D = 1/(1+gamma),
   * is exact for transverse (n_x = 1: harmonic mean) and longitudinal (n_x = 0: arithmetic mean) ridges,
   * percolates at a contact fraction of exactly 1/2 in both directions (the one-equation form with a
-    fixed n = D would percolate at gamma/(1+gamma) along x: THEORY.md).
+    fixed n = D would percolate at gamma/(1+gamma) along x: docs/theory.md, §Effective medium).
 
 The same inclusion picture gives the pressure gradient inside each patch, g = G K/(K + n (k - K)), and
 for the shear-driven problem (a patch carries the Couette source u v/2) the host's Couette gap
@@ -252,7 +252,7 @@ class PerssonFactors:
         self.contact = PerssonContact(psd=psd, E_r=E_r, gamma_p=gamma_p, panels_per_decade=panels_per_decade)
         self.gaps = GapModel(contact=self.contact, gap_cutoff=gap_cutoff, bins_per_decade=bins_per_decade)
         self.D = psd.D
-        # the Tripp number the inclusions carry: from D of the actual spectrum (THEORY.md), not the nominal one
+        # the Tripp number the inclusions carry: from D of the actual spectrum (docs/theory.md, §Anisotropy), not the nominal one
         self.tripp = 1.0 / self.D - 1.0
         self._uc = None
 

@@ -164,7 +164,7 @@ class PerssonContact:
     psd : SelfAffinePSD or TabulatedPSD (a measured spectrum)
     E_r : float, Pa            reduced modulus
     gamma_p : float            correction factor of the separation formula (Persson 2007: 0.4-0.45;
-                               default 0.45, the value behind THEORY.md's alpha = 1.74, beta = 0.095)
+                               default 0.45, the value behind docs/theory.md's alpha = 1.74, beta = 0.095)
     panels_per_decade : int    Gauss-Legendre panels per decade of wavenumber (8 nodes each)
     """
 

@@ -9,7 +9,7 @@ Planning (``plan``) turns a scene into tasks and decides what the scene does *no
 * ``realizations = "auto"``: two realizations first, then as many as their sampling error asks for
   (accuracy / 2, grown as (error / target)^2 up to ``max_realizations``), in rounds; the contact tolerance
   follows the accuracy too (``contact_tol_for``);
-* loads whose predicted separation is so large that the asymptotes of THEORY.md meet the accuracy are not
+* loads whose predicted separation is so large that the asymptotes of docs/theory.md (§Asymptotes) meet the accuracy are not
   solved (the tables continue with those asymptotes);
 * the grid and cell size come from the spectrum and the requested accuracy: ``ppw`` points per shortest
   wavelength (8 at accuracy 0.05, scaled as accuracy^-1/2 for a second-order discretisation), cells of
@@ -252,7 +252,7 @@ def _finish(scene, out, tdir, tasks, notes, unsettled=()) -> Plan:
 def _loads_needing_cells(psd, q1, E_r, f, variant, notes):
     """Loads whose separation is small enough that the cell problems matter.
 
-    Far from contact the factors follow the asymptotes of THEORY.md to within 30 s^4 (s = h_rms/u; the bound
+    Far from contact the factors follow the asymptotes of docs/theory.md (§Asymptotes) to within 30 s^4 (s = h_rms/u; the bound
     the tests measure, the transverse-ridge phi_fs coefficient 27 being the largest), which meets the scene's
     ``accuracy`` once u/h_rms >= (30/accuracy)^(1/4).  Persson's u(p) predicts the separation of each load
     before anything is solved; it is within 20 % of the cells' (tests/test_compare_factors.py), so a load is

@@ -10,7 +10,7 @@ def test_reynolds_benchmark_runs_and_its_exact_identities_hold(tmp_path, monkeyp
 
     rows = reynolds.run(sizes=[64, 128])
     assert [r["n"] for r in rows] == [64, 128]
-    # the reciprocity theorem phi_s = (u/h)(phi_fp - 1) is exact for the discretisation (THEORY.md): round-off
+    # the reciprocity theorem phi_s = (u/h)(phi_fp - 1) is exact for the discretisation (docs/theory.md §Reciprocity): round-off
     # only (measured <= 8e-11 up to 2048^2 in the full benchmark)
     assert all(r["reciprocity_err"] < 1e-9 for r in rows)
     out = json.loads((tmp_path / "benchmarks" / "results" / "reynolds.json").read_text())["results"]

@@ -18,7 +18,7 @@ def res():
 
 
 def test_contact_area_is_underestimated_by_persson_theory(res):
-    # kappa_Persson = sqrt(8/pi) = 1.60 lies below every numerical kappa (BEM/GFMD 1.7-2.3, THEORY.md [lit];
+    # kappa_Persson = sqrt(8/pi) = 1.60 lies below every numerical kappa (BEM/GFMD 1.7-2.3, docs/theory.md §Area law [lit];
     # a lattice only raises it), and the theory becomes exact at full contact: A_ana < A_num at every load,
     # closer at the highest load than at the lowest
     for g, r in res.items():

@@ -127,7 +127,7 @@ def test_load_path_warm_start_and_table(rough):
 
 
 def test_small_load_area_law():
-    # kappa = A/A0 E_r sqrt(m2) / p.  Published BEM band 1.7 - 2.3 (THEORY.md); the lattice over-counts
+    # kappa = A/A0 E_r sqrt(m2) / p.  Published BEM band 1.7 - 2.3 (docs/theory.md §Area law); the lattice over-counts
     # the area by ~perimeter x dx/2, measured here kappa = 2.43 / 2.33 at p/(E sqrt(m2)) = 0.01 / 0.03 with
     # 8 cells per shortest wavelength, falling on refinement -> accept [1.7, 2.5]
     psd = SelfAffinePSD(q0=2 * math.pi, qr=2 * math.pi * 8, q1=2 * math.pi * 64, hurst=0.8, hrms=1e-2)

@@ -20,7 +20,7 @@ def test_large_separation_asymptotes(gamma):
                        seed=1)
     a = flow_factor_asymptotes(tab.u_over_h, D=tab.D)  # D of the sample's own periodogram
     # measured |ratio - 1| at u/h = 16: <= 3.4 % for every factor and gamma; the next order is O(s^2)
-    # relative (9 s^2 = 3.5 % for transverse ridges, THEORY.md) plus odd sample moments O(s): bound 5 %
+    # relative (9 s^2 = 3.5 % for transverse ridges, docs/theory.md §Asymptotes) plus odd sample moments O(s): bound 5 %
     for num, key in (("phi_p_xx", "phi_p"), ("phi_fp", "phi_fp"), ("phi_f", "phi_f")):
         ratio = (tab.columns[num] - 1) / (a[key] - 1)
         assert ratio[1] == pytest.approx(1.0, abs=0.05), num
@@ -108,7 +108,7 @@ def test_asymptotes_already_hold_at_six_h_rms(gamma):
     tab = factor_table(psd_for(gamma), separations=[6.0], shape=(256, 256), size=(1.0, 1.0), rigid=True, seed=1)
     a = flow_factor_asymptotes(tab.u_over_h, D=tab.D)
     # measured over seeds 1, 2 and gamma = 1/8, 1, 8: |ratio - 1| <= 6.6 % (phi_p, phi_fp, phi_f, phi_s) and
-    # <= 16 % (phi_fs, whose next order is 9 s^2 = 25 % at s = 1/6, THEORY.md); bounds 10 % and 25 %
+    # <= 16 % (phi_fs, whose next order is 9 s^2 = 25 % at s = 1/6, docs/theory.md §Asymptotes); bounds 10 % and 25 %
     for num, key in (("phi_p_xx", "phi_p"), ("phi_fp", "phi_fp"), ("phi_f", "phi_f")):
         assert ((tab.columns[num] - 1) / (a[key] - 1))[0] == pytest.approx(1.0, abs=0.10), num
     assert (tab.phi_s / a["phi_s"])[0] == pytest.approx(1.0, abs=0.10)

@@ -12,7 +12,7 @@ R, W, ETA, E_SOFT = 2.5e-3, 100.0, 0.1, 6.67e6  # the paper's theory case (Sec. 
 
 def test_hertz_numbers_of_the_paper_case():
     a, pmax = hertz_line(load=W, radius=R, E_r=E_SOFT)
-    # THEORY.md: a = 0.2185 mm, p_max = 0.291 MPa
+    # docs/theory.md, §Hertz: a = 0.2185 mm, p_max = 0.291 MPa
     assert a == pytest.approx(0.2185e-3, rel=1e-3) and pmax == pytest.approx(0.291e6, rel=2e-3)
 
 
@@ -32,7 +32,7 @@ def test_log_kernel_is_exact_for_hat_functions():
 
 
 def test_rigid_isoviscous_limit_is_martin():
-    martin = 4.895 * ETA * (0.1 / 2) * R / W  # THEORY.md: w h0 = 4.895 eta u_m R (Reynolds outlet)
+    martin = 4.895 * ETA * (0.1 / 2) * R / W  # docs/theory.md, §Rigid isoviscous: w h0 = 4.895 eta u_m R (Reynolds outlet)
     err = []
     for n in (201, 401, 801):
         lc = LineContact(radius=R, load=W, E_r=1e13, eta=ETA, nodes=n, inlet=24.0, outlet=2.0)
@@ -61,7 +61,7 @@ def test_low_speed_soft_contact_is_hertz():
 
 def test_soft_ehl_film_reaches_the_exact_inlet_asymptote():
     # the M -> infinity limit from the universal inlet problem (meanfield.ehl, solved independently of
-    # LineContact): C = 2.4905 on this domain, 2.4896 domain-converged (THEORY.md's "~2.6" is Moes' fit 2.621,
+    # LineContact): C = 2.4905 on this domain, 2.4896 domain-converged (docs/theory.md §Soft EHL: "~2.6" is Moes' fit 2.621,
     # 5.3 % above it). LineContact approaches it from above: measured +0.6 / +0.26 / +0.02 % at M = 173 / 548 /
     # 1732 on 1601 nodes, and the 801-node mesh is 0.1-0.2 % below 1601 nodes; 0.5 % covers both
     inlet = soft_ehl_inlet(nodes=1600, left=300.0, right=3e4)

@@ -35,7 +35,7 @@ def _sample(seed=1, n=7):
 
 def test_effective_medium_is_exact_for_ridges():
     # gamma -> 0: transverse ridges (n_x = 1) -> harmonic mean and the exact Couette and <u dp/dx> of
-    # u = u(x); gamma -> infinity: longitudinal (arithmetic mean).  THEORY.md closed forms; the finite
+    # u = u(x); gamma -> infinity: longitudinal (arithmetic mean).  docs/theory.md §Stripes closed forms; the finite
     # gamma = 1e12 leaves O(1/gamma) = 1e-12
     u, m = _sample()
     ub = m @ u
@@ -151,7 +151,7 @@ def test_gap_cutoff_enters_phi_f_logarithmically(ref_gaps):
 # ---------------------------------------------------------------------- analytic factor tables
 @pytest.mark.parametrize("gamma", [1 / 8, 1.0, 8.0])
 def test_persson_table_large_separation_asymptotes(gamma):
-    # THEORY.md asymptotes (exact to O(s^2)); the next order is O(s^4) with coefficients up to 27
+    # docs/theory.md §Asymptotes (exact to O(s^2)); the next order is O(s^4) with coefficients up to 27
     # (transverse ridges: phi_fs = 3 (s^2 + 9 s^4)); bound 30 s^4 at u/h = 8 and 12
     psd = gentle_psd(gamma)
     t = persson_table(psd, E_r=E_R, separations=np.array([8.0, 12.0]) * 1e-6, shear="emt")

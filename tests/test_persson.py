@@ -26,7 +26,7 @@ def test_full_area_at_unit_magnification_and_small_load_law(ref):
 
 
 def test_exponential_tail_matches_theory_md(ref):
-    # THEORY.md (lit): p = beta E_r exp(-alpha u/h_rms) at large u, alpha = 1.74, beta ~ 0.095 (gamma_P = 0.45)
+    # docs/theory.md §Separation (lit): p = beta E_r exp(-alpha u/h_rms) at large u, alpha = 1.74, beta ~ 0.095 (gamma_P = 0.45)
     psd, pc = ref
     p = np.geomspace(1e-2, 1e5, 200)
     uh = pc.mean_separation(p) / psd.hrms

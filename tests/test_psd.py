@@ -27,17 +27,17 @@ def test_analytic_moments_match_quadrature(n, hurst):
 
 
 def test_reference_psd_matches_paper(reference_psd):
-    # THEORY.md [exact]: C0 = 3.537e-24 m^4 and rms slope 2.4535 (paper: "2.45")
+    # docs/theory.md §Spectrum [exact]: C0 = 3.537e-24 m^4 and rms slope 2.4535 (paper: "2.45")
     assert reference_psd.C0 == pytest.approx(3.537e-24, rel=1e-3)
     assert reference_psd.rms_slope == pytest.approx(2.4535, abs=5e-5)
     assert reference_psd.hrms == pytest.approx(1e-6, rel=1e-14)
-    # H = 0.6 and 0.4 give slopes 13.3 and 78.5 (THEORY.md, quoted to 3 digits)
+    # H = 0.6 and 0.4 give slopes 13.3 and 78.5 (docs/theory.md §Spectrum, quoted to 3 digits)
     assert reference_psd.with_(hurst=0.6, hrms=1e-6).rms_slope == pytest.approx(13.3, abs=0.05)
     assert reference_psd.with_(hurst=0.4, hrms=1e-6).rms_slope == pytest.approx(78.5, abs=0.05)
 
 
 def test_nayak_numbers_of_the_reference_psd(reference_psd):
-    # THEORY.md: the paper's formulas give beta = 0.14 nm and beta n h_rms = 43 (not the quoted 2 nm / 625)
+    # docs/theory.md §Paper errata: the paper's formulas give beta = 0.14 nm and beta n h_rms = 43 (not the quoted 2 nm / 625)
     assert reference_psd.asperity_radius == pytest.approx(0.14e-9, rel=0.02)
     assert reference_psd.asperity_radius * reference_psd.asperity_density * reference_psd.hrms == \
         pytest.approx(43, rel=0.02)

@@ -21,7 +21,7 @@ def test_transverse_ridges_exact(solver):
     u = ridge_profile()
     f = cell_factors(u[:, None] * np.ones((1, 6)), (1.0, 0.3), hrms=0.3, solver=solver)
     ub = u.mean()
-    # closed forms (THEORY.md): series conductances along x, parallel along y; exact to round-off with the
+    # closed forms (docs/theory.md §Stripes): series conductances along x, parallel along y; exact to round-off with the
     # two-half-cells-in-series face quantities (iterative solvers: to their 1e-10 tolerance)
     tol = 1e-12 if solver != "amg" else 1e-9
     assert f.phi_p[0, 0] == pytest.approx(1 / (ub ** 3 * np.mean(u ** -3.0)), rel=tol)
@@ -54,7 +54,7 @@ def contact_gap():
 def test_reciprocity_and_symmetry_on_a_contact_gap(contact_gap):
     s, r = contact_gap
     f = cell_factors(r, hrms=s.hrms())
-    # THEORY.md [exact]: phi_s = (u/h)(phi_fp - 1) in case A; the discrete adjoint identity holds to the
+    # docs/theory.md §Reciprocity [exact]: phi_s = (u/h)(phi_fp - 1) in case A; the discrete adjoint identity holds to the
     # linear solver's tolerance (1e-10 relative)
     assert f.phi_s == pytest.approx(f.mean_gap / f.hrms * (f.phi_fp - 1), rel=1e-9)
     for j in range(2):
@@ -81,7 +81,7 @@ def test_no_percolation_gives_exact_zero_flow():
     f = cell_factors(u, (1.0, 1.0), hrms=0.1)
     assert f.percolates == (False, True)
     assert f.phi_p[0, 0] == 0.0 and f.phi_p[1, 0] == 0.0
-    # no through-flow along x: the Couette flux vanishes, phi_s = -u_mean / h_rms (THEORY.md)
+    # no through-flow along x: the Couette flux vanishes, phi_s = -u_mean / h_rms (docs/theory.md §Percolation)
     assert f.phi_s == pytest.approx(-f.mean_gap / 0.1, rel=1e-14)
     assert f.phi_p[1, 1] == pytest.approx(1.0 * 31 / 32 / f.mean_gap ** 3, rel=1e-12)
 
@@ -147,7 +147,7 @@ def test_percolation_threshold_isotropic_and_direction_dependent():
         raise AssertionError("no percolation up to the largest load")
 
     iso = [t for seed in (1, 2) for t in thresholds(1.0, seed)]
-    # literature: 0.42 (Dapp et al. 2012; THEORY.md); measured here 0.40, 0.44, 0.46, 0.42 -> finite-size
+    # literature: 0.42 (Dapp et al. 2012; docs/theory.md §Percolation); measured here 0.40, 0.44, 0.46, 0.42 -> finite-size
     # scatter +-0.04 on a cell of 16 roll-off wavelengths
     assert 0.38 < np.mean(iso) < 0.48 and max(iso) < 0.52 and min(iso) > 0.33
     for seed in (1, 2):
@@ -201,7 +201,7 @@ def test_patir_cheng_pressure_fit_on_its_own_surface_class():
     # exponential autocorrelation, phi_x defined with the nominal separation h (flux = -phi_x h^3 / 12 eta dp/dx).
     # Sampled at 4 points per correlation length (PC's grids resolved it with a few), 3 seeds at 256^2:
     # measured ours/PC - 1 = -3.1 / -2.4 / -1.0 / -1.8 % at h/sigma = 1.5 / 2 / 3 / 6.  The band, 4 %, is the
-    # fit's own error ("several percent", THEORY.md): at h/sigma = 6 it lies 1.1 % above the exact asymptote
+    # fit's own error ("several percent", docs/theory.md §Patir–Cheng): at h/sigma = 6 it lies 1.1 % above the exact asymptote
     # 1 - 1.5 (sigma/u)^2.  The surface class has neither a smallest scale nor a largest (its spectrum is white
     # below 1/xi), so the comparison depends on the sampling: at h/sigma = 1.5, 8 points per xi on 512^2 (the same
     # 64 xi per side) give -7.4 %, and 4 points on 512^2 (128 xi) -8.3 % (measured, 3 seeds).
