@@ -16,7 +16,7 @@ import time
 import numpy as np
 
 from homog import SelfAffinePSD, fft, generate_surface
-from homog.contact import ContactSolver
+from homog.contact import ContactSolver, iteration_kernels
 
 from ._record import best_of, save
 
@@ -38,28 +38,12 @@ def fft_pair_floor(shape, repeat=10) -> float:
 
 def kernel_floor(solver, result, repeat=10) -> dict:
     """Time of the element-wise kernels of one plain Polonsky-Keer iteration, called alone on the converged
-    state of ``result`` (its contact set, so the branches see real clustered patches, not a random mask), and
-    of one streaming pass (read one array, write one) for scale: what an iteration costs outside its FFT pair
-    when nothing else runs.  The kernels are the solver's own (homog.contact)."""
-    from homog import contact as C
-
-    p = result.pressure.ravel().copy()
-    u = result.displacement.ravel().copy()
-    h = solver.h.ravel()
-    n = p.size
-    rng = np.random.default_rng(0)
-    t = np.where(p > 0, rng.standard_normal(n), 0.0)
-    r = rng.standard_normal(n)
-    g = np.empty(n)
-    a, b = rng.standard_normal(n), np.empty(n)
-    pw = np.empty(n)
-
-    def kernels():
-        C._gap_pass(u, h, p, g, 1.0, 0.0)
-        C._direction(g, p, t, 0.0, 0.5)
-        C._step_sums(r, g, t, p, 0.0)
-        np.copyto(pw, p)
-        C._update(pw, u, t, r, g, 0.0, 1.0, 0.0)  # tau = 0 on a copy: the state is left as it was
+    state of ``result``, and of one streaming pass (read one array, write one) for scale: what an iteration
+    costs outside its FFT pair when nothing else runs.  The kernels are the solver's own, through the documented
+    kernel-timing entry point :func:`homog.contact.iteration_kernels`."""
+    kernels = iteration_kernels(solver, result)["elementwise"]
+    n = result.pressure.size
+    a, b = np.random.default_rng(0).standard_normal(n), np.empty(n)
 
     def stream():
         np.copyto(b, a)
@@ -142,7 +126,8 @@ def run(sizes=None):
         extra = rp.fft_pairs / rp.iterations - 1.0  # exact displacement recomputes per iteration (plain PK)
         # the solver's own transform pair (t -> spectrum -> K t, out of place, with the kernel multiply) alone: the
         # floor above reuses one real buffer and has no multiply, so this is what an iteration's FFT work costs
-        own = best_of(lambda: [plain._displacement_of_t() for _ in range(10)], 3)[0] / 10
+        transform = iteration_kernels(plain, rp)["transform"]
+        own = best_of(lambda: [transform() for _ in range(10)], 3)[0] / 10
         row.update(own_pair_ms=1e3 * own, own_pair_over_floor=own / floor)
         row.update(plain_recompute_pairs_per_it=extra,
                    plain_floor_pairs=1.0 + extra + kf["kernels_s"] / floor)

@@ -36,7 +36,7 @@ from dataclasses import dataclass, field
 import numba
 import numpy as np
 
-from . import _validate as V
+from . import validate as V
 from .errors import NoConvergence
 from .reference import full_contact_pressure
 from .fft import c2r, empty_real, empty_spec, r2c, wavevectors
@@ -44,7 +44,7 @@ from .surface import Surface
 from .topology import periodic_label
 
 __all__ = ["ContactResult", "ContactSolver", "solve_contact", "load_path", "load_path_table",
-           "contact_clusters", "contact_perimeter"]
+           "contact_clusters", "contact_perimeter", "iteration_kernels"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -61,7 +61,11 @@ class ContactResult:
     area_fraction : float            A/A0
     perimeter : float                contact-line length in the cell, m (lattice edge count)
     clusters : int                   contact patches (periodic 4-connectivity)
-    iterations, residual, success, history : solver record (see module docstring)
+    iterations, residual, history : solver record (see module docstring); residual <= the solver's tol
+    fft_pairs : int                  FFT pairs the solve used (the benchmarks' cost measure)
+
+    There is no success flag: a solve that does not reach its tolerance raises :class:`NoConvergence` (with
+    its residual history) instead of returning, so every ``ContactResult`` is a converged solution.
     """
 
     pressure: np.ndarray
@@ -74,7 +78,6 @@ class ContactResult:
     clusters: int
     iterations: int
     residual: float
-    success: bool
     size: tuple
     E_r: float
     control: str
@@ -510,8 +513,49 @@ class ContactSolver:
         return ContactResult(pressure=pressure, gap=gap, displacement=displacement, mean_pressure=float(P),
                              mean_gap=float(gap.mean()), area_fraction=float(contact.mean()),
                              perimeter=contact_perimeter(contact, self.size), clusters=contact_clusters(contact),
-                             iterations=int(it), residual=float(res), success=True, size=self.size,
+                             iterations=int(it), residual=float(res), size=self.size,
                              E_r=self.E_r, control=control, history=np.asarray(history), fft_pairs=int(pairs))
+
+
+def iteration_kernels(solver: ContactSolver, result: ContactResult, *, seed=0) -> dict:
+    """The parts of one plain Polonsky-Keer iteration as callables, for timing them alone (kernel-timing API).
+
+    An iteration outside its FFT pair is memory-bound element-wise work; to see what it costs, and how close it
+    is to the floor of one streaming pass, each part is run alone on realistic data.  ``result`` is a converged
+    solution of ``solver`` (its contact set gives the branches real clustered patches, not a random mask);
+    ``seed`` fixes the random search direction and displacement increment.  Returns
+
+    ``"elementwise"``  zero-argument callable: the four fused passes of a plain iteration (gap and residual
+                       sums, search direction, step sums, update with a zero step), exactly the solver's own
+                       kernels, plus one copy of the pressure (the update works on a copy, so nothing of
+                       ``result`` or the solver's state changes; subtract one streaming pass to remove it);
+    ``"transform"``    zero-argument callable: the solver's own transform t -> K t (forward FFT, kernel multiply,
+                       backward FFT, out of place) on the solver's work buffers.
+
+    Neither returns anything; both may be called any number of times.  Used by ``python -m benchmarks contact``.
+    """
+    if not isinstance(solver, ContactSolver):
+        raise ValueError(f"solver = {solver!r} must be a ContactSolver")
+    if not isinstance(result, ContactResult) or result.pressure.shape != solver.shape:
+        raise ValueError(f"result must be a ContactResult of this solver's grid {solver.shape}")
+    rng = np.random.default_rng(V.integer("seed", seed, lo=0))
+    p = result.pressure.ravel().copy()
+    u = result.displacement.ravel().copy()
+    h = solver.h.ravel()
+    n = p.size
+    t = np.where(p > 0, rng.standard_normal(n), 0.0)  # a direction lives on the contact set
+    r = rng.standard_normal(n)
+    g = np.empty(n)
+    pw = np.empty(n)
+
+    def elementwise():
+        _gap_pass(u, h, p, g, 1.0, 0.0)
+        _direction(g, p, t, 0.0, 0.5)
+        _step_sums(r, g, t, p, 0.0)
+        np.copyto(pw, p)
+        _update(pw, u, t, r, g, 0.0, 1.0, 0.0)  # tau = 0 on a copy: the state is left as it was
+
+    return dict(elementwise=elementwise, transform=solver._displacement_of_t)
 
 
 def _heights_and_size(surface_or_heights, size):

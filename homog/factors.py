@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.interpolate import PchipInterpolator
 
-from . import _validate as V
+from . import validate as V
 from .contact import ContactSolver
 from .psd import SelfAffinePSD
 from .reference import flow_factor_asymptotes

@@ -35,7 +35,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import _validate as V
+from . import validate as V
 
 try:  # pragma: no cover - exercised through whichever backend is installed
     import pyfftw

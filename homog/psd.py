@@ -29,7 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import integrate, interpolate, optimize
 
-from . import _validate as V
+from . import validate as V
 from .errors import UnresolvedSpectrum
 from .fft import hermitian_weights, wavevectors
 

@@ -17,7 +17,7 @@ import math
 
 import numpy as np
 
-from . import _validate as V
+from . import validate as V
 from .fft import wavevectors
 
 __all__ = ["westergaard_pstar", "westergaard_area_fraction", "westergaard_pressure", "jgh_pstar",

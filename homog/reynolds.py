@@ -45,7 +45,7 @@ from numba.extending import intrinsic
 from threadpoolctl import threadpool_limits
 
 from . import _redblack, heap
-from . import _validate as V
+from . import validate as V
 from .errors import NoConvergence
 from .topology import percolation
 

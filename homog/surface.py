@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import _validate as V
+from . import validate as V
 from .fft import hermitian_weights, plan, wavevectors
 from .psd import SelfAffinePSD
 

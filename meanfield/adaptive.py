@@ -28,7 +28,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.optimize import brentq
 
-from homog import _validate as V
+from homog import validate as V
 from homog.errors import NoConvergence
 
 from .linecontact import LineContact, stribeck_table

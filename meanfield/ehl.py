@@ -34,7 +34,7 @@ from dataclasses import dataclass
 import numpy as np
 from threadpoolctl import threadpool_limits
 
-from homog import _validate as V
+from homog import validate as V
 from homog.errors import NoConvergence
 
 __all__ = ["moes_groups", "martin_film", "soft_ehl_inlet", "soft_ehl_central_film", "InletSolution"]

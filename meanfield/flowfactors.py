@@ -43,7 +43,7 @@ import numba as nb
 import numpy as np
 from scipy import optimize
 
-from homog import _validate as V
+from homog import validate as V
 from homog.errors import NoConvergence
 from homog.factors import FactorTable
 from homog.psd import SelfAffinePSD, TabulatedPSD

@@ -34,7 +34,7 @@ from dataclasses import dataclass
 import numba as nb
 import numpy as np
 
-from homog import _validate as V
+from homog import validate as V
 
 from .persson import PerssonContact
 

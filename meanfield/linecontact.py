@@ -28,7 +28,7 @@ import numpy as np
 import scipy.linalg as sla
 from threadpoolctl import threadpool_limits
 
-from homog import _validate as V
+from homog import validate as V
 from homog.errors import NoConvergence
 
 from .ehl import martin_film

@@ -22,7 +22,7 @@ import numpy as np
 from scipy import integrate, special
 from scipy.interpolate import PchipInterpolator
 
-from homog import _validate as V
+from homog import validate as V
 from homog.psd import SelfAffinePSD, TabulatedPSD
 
 __all__ = ["PerssonContact"]

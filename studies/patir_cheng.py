@@ -32,7 +32,7 @@ from homog import cell_factors
 from homog.io import atomic_h5, provenance
 from homog.reference import exponential_acf_heights, patir_cheng_pressure, patir_cheng_shear
 
-from .plots import _save
+from .plots import save_figure
 
 SEPARATIONS = (1.5, 2.0, 3.0, 4.0, 5.0, 6.0, 8.0, 12.0, 16.0)  # nominal h / sigma
 SAMPLINGS = ((4, 256, 3), (8, 512, 3), (16, 1024, 2))  # (points per correlation length, grid, seeds)
@@ -191,7 +191,7 @@ def plot(res, path, discretisation="truncated"):
         a.legend(fontsize=7)
     fig.suptitle("Rigid Gaussian surfaces with exponential autocorrelation, 64 correlation lengths per side "
                  f"({_HOW[discretisation]})")
-    _save(plt, fig, path)
+    save_figure(fig, path)
 
 
 def main(argv=None):

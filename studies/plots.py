@@ -56,9 +56,16 @@ def _load(store):
     return name, out
 
 
-def _save(plt, fig, path):
+def save_figure(fig, path, *, dpi=110):
+    """Lay out ``fig``, write it to ``path`` (format from the suffix) and close it; returns ``path``.
+
+    The one way the studies write a figure: closing it at once keeps a long batch run from holding every
+    figure's memory (matplotlib keeps open figures alive), and one dpi keeps the committed PNGs alike.
+    """
+    import matplotlib.pyplot as plt
+
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    fig.savefig(path, dpi=dpi)
     plt.close(fig)
     return path
 
@@ -111,7 +118,7 @@ def plot(store, out_dir=None) -> list:
             axes[0][0].set_ylabel(", ".join(lab for _, lab, _ in cols) + ("  (dashed / squares)" if len(cols) > 1
                                                                           else ""))
             fig.suptitle(f"{fig_name}-type, {name}: lines Persson theory, points cell problems (± s.e.)")
-            paths.append(_save(plt, fig, out_dir / f"{name}_{tag}.png"))
+            paths.append(save_figure(fig, out_dir / f"{name}_{tag}.png"))
     if any("stribeck" in d for d in data.values()):
         groups = {t: [v for v in names if "stribeck" in data[v]] for t, names in _groups(store, list(data)).items()}
         groups = {t: v for t, v in groups.items() if v}
@@ -136,7 +143,7 @@ def plot(store, out_dir=None) -> list:
                       transform=ax[0][0].transAxes)
         ax[1][0].set_ylabel("minimum mean separation ū_min [µm]")
         fig.suptitle(f"Stribeck curves: {name}")
-        paths.append(_save(plt, fig, out_dir / f"{name}_stribeck.png"))
+        paths.append(save_figure(fig, out_dir / f"{name}_stribeck.png"))
     withp = [v for v in data if "profiles" in data[v]]
     if withp:
         fig, ax = plt.subplots(len(withp), 2, figsize=(10, 3.2 * len(withp) + 0.6), squeeze=False)
@@ -155,5 +162,5 @@ def plot(store, out_dir=None) -> list:
         for a in ax[-1]:
             a.set_xlabel("x [mm] (sliding towards +x)")
         fig.suptitle(f"Line-contact profiles: {name}")
-        paths.append(_save(plt, fig, out_dir / f"{name}_profiles.png"))
+        paths.append(save_figure(fig, out_dir / f"{name}_profiles.png"))
     return paths

@@ -149,7 +149,8 @@ def test_odd_and_rectangular_grids(shape, size):
     s = generate_surface(psd, shape, size, seed=1)
     a = solve_contact(s, E_r=1.0, pressure=0.05 * psd.rms_slope)
     b = solve_contact(s, E_r=1.0, separation=a.mean_gap)
-    assert a.success and np.array_equal(a.contact, b.contact)
+    assert a.residual <= 1e-10 and b.residual <= 1e-10  # the default tolerance
+    assert np.array_equal(a.contact, b.contact)
 
 
 def test_bad_input_and_no_convergence(rough):
@@ -219,7 +220,7 @@ def test_one_or_few_contact_cells(seed):
     s = generate_surface(psd, (40, 40), (1.0, 1.0), seed=seed)
     for p in (1e-5, 1e-4):
         r = solve_contact(s, E_r=1.0, pressure=p)
-        assert r.success and 1 <= r.area_fraction * 1600 <= 6 and r.residual <= 1e-10
+        assert 1 <= r.area_fraction * 1600 <= 6 and r.residual <= 1e-10
         assert r.mean_pressure == pytest.approx(p, rel=1e-12)
 
 
@@ -267,10 +268,31 @@ def test_displacement_control_next_to_complete_contact_on_tiny_grids(seed, shape
     h *= 1e-6 / h.std()
     size, E_r, ubar = (1.9, 2.9), 1e7, 1e-9
     r = solve_contact(h, size, E_r=E_r, separation=ubar)
-    assert r.success and r.area_fraction < 1.0
+    assert r.residual <= 1e-10 and r.area_fraction < 1.0
     assert r.mean_gap == pytest.approx(ubar, abs=1e-10 * 1e-6)
     exact = R.enumerated_contact(h, size, E_r=E_r, separation=ubar)
     with pytest.raises(ValueError, match="at most 16"):  # 2^n contact sets: tiny grids only
         R.enumerated_contact(np.zeros((5, 4)) + np.eye(5, 4), size, E_r=E_r, separation=ubar)
     np.testing.assert_array_equal(r.pressure > 0, exact > 0)
     assert np.abs(r.pressure - exact).max() <= 1e-8 * exact.max()
+
+
+def test_iteration_kernels_leave_the_solution_as_it_was():
+    # the kernel-timing entry point the contact benchmark calls: it runs the solver's own passes on copies, so
+    # timing them must not change the converged result nor the next solve of the same solver
+    from homog.contact import ContactSolver, iteration_kernels
+
+    psd = SelfAffinePSD(q0=2 * math.pi * 2, qr=2 * math.pi * 4, q1=2 * math.pi * 14, hurst=0.8, hrms=1e-2)
+    s = generate_surface(psd, (64, 64), (1.0, 1.0), seed=1)
+    solver = ContactSolver(s.heights, s.size, E_r=1.0)
+    r = solver.solve(pressure=0.05 * psd.rms_slope)
+    before = (r.pressure.copy(), r.displacement.copy())
+    parts = iteration_kernels(solver, r)
+    for _ in range(3):
+        parts["elementwise"]()
+        parts["transform"]()
+    assert np.array_equal(r.pressure, before[0]) and np.array_equal(r.displacement, before[1])
+    again = solver.solve(pressure=0.05 * psd.rms_slope)
+    assert np.array_equal(again.contact, r.contact) and again.mean_gap == pytest.approx(r.mean_gap, rel=1e-12)
+    with pytest.raises(ValueError, match="result must be a ContactResult"):
+        iteration_kernels(ContactSolver(s.heights[:32], (0.5, 1.0), E_r=1.0), r)
