@@ -1,27 +1,76 @@
-"""``python -m benchmarks [NAME ...]``: run benchmarks (default: all), print ratios, write JSON.
+"""``python -m benchmarks [NAME ...]``: run benchmarks (default: all), print ratios, write JSON and figures.
 
-Names: surfaces, contact, reynolds, meanfield, linecontact, adaptive, stress (every parameter set of the paper
-through the line contact, 1e-6 .. 10 m/s), symmetry (random cells and contacts against the symmetries of the
-discrete problems and against enumerated exact solutions); ``plot`` redraws the error-vs-time PNGs from
-the JSON files (also done after every run).
+Each benchmark prints its table and writes ``benchmarks/results/NAME.json`` (machine, library versions and thread
+settings recorded with the numbers) and an error-against-time PNG; ``plot`` redraws the PNGs from the JSON files.
+Peers (tamaas, ContactMechanics, SurfaceTopography, ReynoldsFlow: ``pip install -e ".[peers]"``) are measured in
+the same run where they are installed, with the same warm-up and repetitions as this project's solvers.
+Run on one thread for numbers comparable with the README: ``OMP_NUM_THREADS=1 python -m benchmarks contact``.
 """
+import argparse
 import importlib
 import sys
 
-ALL = ("surfaces", "contact", "reynolds", "meanfield", "linecontact", "adaptive", "stress", "symmetry")
+# name -> (what it measures, {environment variable: meaning and default}).  tests/test_benchmarks.py checks that
+# every BENCH_* variable a benchmark reads is listed here.
+BENCHMARKS = {
+    "surfaces": ("surface generation 1024^2-4096^2, pyFFTW against numpy, error of h_rms and slope", {}),
+    "contact": ("elastic contact 512^2-2048^2 against Tamaas and ContactMechanics; load paths; tolerance sweep", {
+        "BENCH_CONTACT_SIZES": "grids, comma-separated (default 512,1024,2048)",
+        "BENCH_CONTACT_REPEAT": "timed runs per code after one untimed warm-up, best kept "
+                                "(default 2 up to 1024^2, 1 above)",
+    }),
+    "reynolds": ("Reynolds cell problems against ReynoldsFlow and cholespy; towards percolation; realizations", {
+        "BENCH_REYNOLDS_SIZES": "grids, comma-separated (default 128,256,512,1024)",
+        "BENCH_REYNOLDS_BAND": "grid on which the band limit q1 is resolved (default: the smallest size)",
+        "BENCH_REYNOLDS_PEERS": "0 skips cholespy and ReynoldsFlow (default 1)",
+    }),
+    "meanfield": ("Persson u(p) and a 200-row analytic factor table over 6.6 decades, time against error", {}),
+    "linecontact": ("a 100-speed Stribeck curve, smooth and on Persson factors, time against error in mu", {}),
+    "adaptive": ("the paper's Fig. 1 study: adaptive meshes against fixed meshes at equal error", {}),
+    "stress": ("every parameter set of the paper through the line contact, 1e-6-10 m/s, failures counted", {}),
+    "symmetry": ("random cells and contacts against the discrete problems' symmetries and exact solutions", {
+        "BENCH_SYMMETRY_GAPS": "random gaps in the cell part (default 120)",
+    }),
+}
+ALL = tuple(BENCHMARKS)
+
+
+def _epilog() -> str:
+    lines = ["benchmarks:"]
+    for name, (what, env) in BENCHMARKS.items():
+        lines.append(f"  {name:12s} {what}")
+        for var, meaning in env.items():
+            lines.append(f"  {'':12s}   {var}: {meaning}")
+    lines += ["  plot         redraw the PNGs from benchmarks/results/*.json", "",
+              "environment (every benchmark): OMP_NUM_THREADS=1 for one-thread numbers; the machine's facts and the "
+              "thread settings are recorded in each JSON file"]
+    return "\n".join(lines)
+
+
+def parser() -> argparse.ArgumentParser:
+    return argparse.ArgumentParser(prog="python -m benchmarks", description=__doc__, epilog=_epilog(),
+                                   formatter_class=argparse.RawDescriptionHelpFormatter)
 
 
 def main(argv=None):
-    names = (argv if argv is not None else sys.argv[1:]) or ALL
-    if list(names) == ["plot"]:
+    ap = parser()
+    ap.add_argument("names", nargs="*", metavar="NAME", help="benchmarks to run (default: all) or 'plot'")
+    names = ap.parse_args(sys.argv[1:] if argv is None else argv).names or list(ALL)
+    if names == ["plot"]:
         from .plots import plot
 
         for p in plot():
             print(p)
         return
+    unknown = [n for n in names if n not in ALL]
+    if unknown:
+        ap.error(f"unknown benchmark(s) {', '.join(map(repr, unknown))}; choose from {', '.join(ALL)} or plot")
+    # the program, not the solves, chooses the process-wide settings (homog.runtime): the README's Reynolds
+    # numbers were measured with freed memory kept between cells and one BLAS thread
+    from homog import runtime
+
+    runtime.configure(retain_freed_memory=True, blas_threads=1)
     for name in names:
-        if name not in ALL:
-            raise SystemExit(f"unknown benchmark {name!r}; choose from {ALL}")
         try:
             mod = importlib.import_module(f"benchmarks.{name}")
         except ModuleNotFoundError as e:

@@ -48,6 +48,21 @@ def best_of(fn, repeat: int = 3):
     return best, out
 
 
+def warm_best(fn, repeat: int):
+    """The same treatment for every code a benchmark compares: one untimed warm-up call (JIT compilation, FFT
+    planning, first touch of fresh memory), then the least time of ``repeat`` calls.  ``fn()`` returns
+    ``(seconds, result)`` with the seconds it timed itself (so set-up that is not part of the solve, such as
+    building a peer's model, stays outside); returns ``(best seconds, result of the last call)``."""
+    if not (isinstance(repeat, int) and repeat >= 1):
+        raise ValueError(f"repeat = {repeat!r} must be an integer >= 1")
+    fn()
+    best, out = float("inf"), None
+    for _ in range(repeat):
+        t, out = fn()
+        best = min(best, t)
+    return best, out
+
+
 def save(name: str, results, out_dir="benchmarks/results") -> Path:
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)

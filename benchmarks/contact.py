@@ -5,6 +5,11 @@ time to one zero-copy FFTW rfft2+irfft2 pair measured in the same run, the
 agreement of contact area and mean gap with the peer, and a 20-step warm-started
 load path against 20 cold solves.
 
+Every code gets the same treatment (``_record.warm_best``): one untimed warm-up solve on the same surface, then
+the best of BENCH_CONTACT_REPEAT timed solves (default 2 up to 1024^2 and 1 above, where a peer's solve takes
+minutes); each code's set-up (our FFT plans, a peer's model) is outside the timing.  Before issue 24 our solver
+had the warm-up and two runs and the peers one cold run, which favoured ours.
+
 Run: ``OMP_NUM_THREADS=1 python -m benchmarks contact`` (sizes via BENCH_CONTACT_SIZES=512,1024,2048).
 """
 from __future__ import annotations
@@ -18,7 +23,7 @@ import numpy as np
 from homog import SelfAffinePSD, fft, generate_surface
 from homog.contact import ContactSolver, iteration_kernels
 
-from ._record import best_of, save
+from ._record import best_of, save, warm_best
 
 TOL = 1e-10
 
@@ -70,7 +75,7 @@ def tamaas_solve(s, P, tol):
     p = np.array(model.traction).reshape(s.shape)
     g = np.array(model.displacement).reshape(s.shape) - s.heights
     g -= g[p > 0].mean()
-    return t, (p > 0).mean(), float(np.maximum(g, 0).mean())
+    return t, ((p > 0).mean(), float(np.maximum(g, 0).mean()))
 
 
 def contactmechanics_solve(s, P, tol):
@@ -85,7 +90,19 @@ def contactmechanics_solve(s, P, tol):
     f = sol.jac
     g = sol.x - s.heights
     g -= g[f > 0].mean()
-    return t, (f > 0).mean(), float(np.maximum(g, 0).mean())
+    return t, ((f > 0).mean(), float(np.maximum(g, 0).mean()))
+
+
+def _repeat(n):
+    """Timed runs per code at grid n (the same for every code): BENCH_CONTACT_REPEAT, else 2 up to 1024^2."""
+    v = os.environ.get("BENCH_CONTACT_REPEAT")
+    return int(v) if v else (2 if n <= 1024 else 1)
+
+
+def _ours(solver, P):
+    t = time.perf_counter()
+    r = solver.solve(pressure=P)
+    return time.perf_counter() - t, r
 
 
 def run(sizes=None):
@@ -109,18 +126,18 @@ def run(sizes=None):
     for n in sizes:
         s = surface(n)
         P = 0.02 * s.psd.rms_slope
+        rep = _repeat(n)
         solver = ContactSolver(s.heights, s.size, E_r=1.0, tol=TOL)
-        solver.solve(pressure=P)  # JIT and FFTW planning warm-up (not timed)
-        t_ours, r = best_of(lambda: solver.solve(pressure=P), 2 if n <= 1024 else 1)
+        t_ours, r = warm_best(lambda: _ours(solver, P), rep)
         floor = fft_pair_floor((n, n))
         kf = kernel_floor(solver, r)
-        row = dict(n=n, ours_s=t_ours, iterations=r.iterations, fft_pairs=r.fft_pairs,
+        row = dict(n=n, repeat=rep, ours_s=t_ours, iterations=r.iterations, fft_pairs=r.fft_pairs,
                    ms_per_it=1e3 * t_ours / r.iterations, pair_ms=1e3 * floor,
                    it_over_pair=t_ours / r.iterations / floor, area=r.area_fraction, mean_gap=r.mean_gap,
                    kernels_ms=1e3 * kf["kernels_s"], stream_pass_ms=1e3 * kf["stream_pass_s"])
         # the same solver without its preconditioner (plain Polonsky-Keer), same run: what the preconditioner buys
         plain = ContactSolver(s.heights, s.size, E_r=1.0, tol=TOL, precondition=False)
-        t_plain, rp = best_of(lambda: plain.solve(pressure=P), 1)
+        t_plain, rp = warm_best(lambda: _ours(plain, P), rep)
         row.update(plain_s=t_plain, plain_iterations=rp.iterations, plain_over_ours=t_plain / t_ours,
                    plain_it_over_pair=t_plain / rp.iterations / floor)
         extra = rp.fft_pairs / rp.iterations - 1.0  # exact displacement recomputes per iteration (plain PK)
@@ -143,7 +160,7 @@ def run(sizes=None):
         print(f"      the solver's own pair t -> K t alone: {1e3 * own:.2f} ms = {own / floor:.2f} pairs of the floor",
               flush=True)
         if have_tamaas:
-            t_tm, a_tm, u_tm = tamaas_solve(s, P, TOL)
+            t_tm, (a_tm, u_tm) = warm_best(lambda: tamaas_solve(s, P, TOL), rep)
             row.update(tamaas_s=t_tm, ratio=t_ours / t_tm, dA=abs(a_tm / r.area_fraction - 1),
                        du=abs(u_tm / r.mean_gap - 1))
         rows.append(row)
@@ -152,7 +169,7 @@ def run(sizes=None):
         print(f"{n:5d} {t_ours:9.2f} {r.iterations:5d} {row['ms_per_it']:7.1f} {row['pair_ms']:8.1f} "
               f"{row['it_over_pair']:8.2f} {tm_s}", flush=True)
         if have_cm:
-            t_cm, a_cm, u_cm = contactmechanics_solve(s, P, TOL)
+            t_cm, (a_cm, u_cm) = warm_best(lambda: contactmechanics_solve(s, P, TOL), rep)
             row.update(cm_s=t_cm, ratio_cm=t_ours / t_cm, dA_cm=abs(a_cm / r.area_fraction - 1),
                        du_cm=abs(u_cm / r.mean_gap - 1))
             print(f"      ContactMechanics: {t_cm:.2f} s, ours/CM = {t_ours / t_cm:.3f}, dA/A = {row['dA_cm']:.1e}, "
@@ -217,13 +234,14 @@ def tolerance_sweep(n, tols=(1e-4, 1e-6, 1e-8, 1e-10), *, have_tamaas=True, have
     print(f"tolerance sweep at {n}^2 (error: max of |dA/A|, |du/u| against ours at 1e-13):")
     for tol in tols:
         solver = ContactSolver(s.heights, s.size, E_r=1.0, tol=tol)
-        t, r = best_of(lambda: solver.solve(pressure=P), 2)
-        row = dict(n=n, tol=tol, ours_s=t, ours_err=error(r.area_fraction, r.mean_gap))
+        rep = _repeat(n)
+        t, r = warm_best(lambda: _ours(solver, P), rep)
+        row = dict(n=n, tol=tol, repeat=rep, ours_s=t, ours_err=error(r.area_fraction, r.mean_gap))
         if have_tamaas:
-            t_tm, a, u = tamaas_solve(s, P, tol)
+            t_tm, (a, u) = warm_best(lambda: tamaas_solve(s, P, tol), rep)
             row.update(tamaas_s=t_tm, tamaas_err=error(a, u))
         if have_cm:
-            t_cm, a, u = contactmechanics_solve(s, P, tol)
+            t_cm, (a, u) = warm_best(lambda: contactmechanics_solve(s, P, tol), rep)
             row.update(cm_s=t_cm, cm_err=error(a, u))
         out.append(row)
         print(f"  tol {tol:7.0e}: ours {row['ours_s']:6.2f} s err {row['ours_err']:8.1e}"

@@ -42,9 +42,8 @@ import scipy.sparse.linalg as spla
 from llvmlite import ir as llvm_ir
 from numba.core import types
 from numba.extending import intrinsic
-from threadpoolctl import threadpool_limits
 
-from . import _redblack, heap
+from . import _redblack, runtime
 from . import validate as V
 from .errors import NoConvergence
 from .topology import percolation
@@ -523,10 +522,11 @@ class ReynoldsCell:
         if method == "auto":
             method = _auto_solver(m)
         self.method = method
-        # the next cell reuses this one's freed pages instead of faulting them in (homog.heap)
-        heap.retain_freed_memory()
+        # the next cell reuses this one's freed pages instead of faulting them in, where the program opted in
+        # (homog.runtime, homog.heap): a process-wide setting, so not the solve's own choice
+        runtime.prepare_heap()
         t0 = time.perf_counter()
-        with threadpool_limits(1):
+        with runtime.blas_limit():  # opt-in thread limit (homog.runtime)
             try:
                 self._factorise(method)
             except (ArithmeticError, ValueError) as e:
@@ -645,7 +645,7 @@ class ReynoldsCell:
             ss, be = _residual(self.kx, self.ky, wfx, wfy, self._unknown, x, rhs, cols, r)
             rn[cols], berr[cols] = np.sqrt(ss), be
 
-        with threadpool_limits(1):
+        with runtime.blas_limit():  # opt-in thread limit (homog.runtime)
             if self.method in ("cholmod", "cholesky", "direct"):
                 # iterative refinement with face-form residuals in twice the working precision (_residual): the
                 # factor is exact up to round-off amplified by the u^3 contrast.  A column stops when its residual

@@ -32,8 +32,8 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from threadpoolctl import threadpool_limits
 
+from homog import runtime
 from homog import validate as V
 from homog.errors import NoConvergence
 
@@ -133,7 +133,7 @@ def soft_ehl_inlet(*, nodes=2400, left=1000.0, right=1e5, tol=1e-11, max_iter=60
     H = 1.0 + np.where(X < 0, (2 / 3) * np.abs(X) ** 1.5, 0.0) + 0.5 / np.sqrt(np.abs(X) + 1)
     c = 1.0
     hist = []
-    with threadpool_limits(1):
+    with runtime.blas_limit():  # opt-in thread limit, set by the program (homog.runtime)
         for it in range(1, max_iter + 1):
             Qp = (H - 1) / H ** 3 - c * g1
             dQ = (3 - 2 * H) / H ** 4

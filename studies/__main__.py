@@ -20,6 +20,8 @@ import time
 
 import numpy as np
 
+from homog import runtime
+
 from . import anisotropy_factors, experiment_figs, persson_factors, reference_surfaces
 
 
@@ -30,6 +32,7 @@ def main(argv=None):
     ap.add_argument("--n", type=int, default=1024, help="surface grid points per side (default 1024)")
     ap.add_argument("--factor-grid", type=int, default=192, help="grid of the factor cell problems (default 192)")
     args = ap.parse_args(argv)
+    runtime.configure(retain_freed_memory=True, blas_threads=1)  # the program's choice (homog.runtime)
     t0 = time.perf_counter()
     summary = reference_surfaces.run(args.out, n=args.n)
     print(f"reference surfaces ({args.n}^2, truncated at the grid) -> {args.out}/reference_surfaces.h5, .png")

@@ -19,6 +19,8 @@ import sys
 import h5py
 import numpy as np
 
+from homog import runtime
+
 
 def _scene_table(f) -> None:
     """One line per variant and result of a scene store: what it holds and its headline numbers."""
@@ -83,6 +85,8 @@ def _shard(text):
 
 
 def main(argv=None) -> int:
+    # the program, not the solves, chooses the process-wide settings; spawned workers inherit them (homog.runtime)
+    runtime.configure(retain_freed_memory=True, blas_threads=1)
     ap = argparse.ArgumentParser(prog="homog", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = ap.add_subparsers(dest="cmd", required=True)
     raw = argparse.RawDescriptionHelpFormatter

@@ -62,3 +62,39 @@ def test_symmetry_benchmark_counts_no_failure_on_a_few_random_inputs(tmp_path, m
     assert out["contact"]["grids"] == 3 and out["contact"]["fails"] == 0
     assert sum(sum(t.values()) for t in out["contrast"].values()) > 0
     assert (tmp_path / "benchmarks" / "results" / "symmetry.json").exists()
+
+
+def test_help_lists_every_benchmark_and_the_environment_variables_each_reads(capsys):
+    import re
+    from pathlib import Path
+
+    import pytest
+
+    from benchmarks.__main__ import ALL, main
+
+    with pytest.raises(SystemExit) as e:
+        main(["--help"])
+    assert e.value.code == 0
+    out = capsys.readouterr().out
+    src = Path(__file__).resolve().parents[1] / "benchmarks"
+    names = sorted(p.stem for p in src.glob("*.py") if not p.stem.startswith("_") and p.stem != "plots")
+    assert sorted(ALL) == names  # every benchmark module is listed, and nothing else
+    read = {v for p in src.glob("*.py") for v in re.findall(r"\b(BENCH_[A-Z_]+)\b", p.read_text(encoding="utf-8"))}
+    assert read and all(v in out for v in read), sorted(read - {v for v in read if v in out})
+    assert all(f"  {n} " in out for n in ALL)
+    with pytest.raises(SystemExit) as e:
+        main(["nope"])
+    assert e.value.code == 2 and "unknown benchmark" in capsys.readouterr().err
+
+
+def test_every_code_gets_one_warm_up_and_the_same_repetitions():
+    from benchmarks._record import warm_best
+
+    calls = []
+
+    def fn():
+        calls.append(len(calls))
+        return [5.0, 3.0, 4.0][len(calls) - 1], len(calls)
+    t, last = warm_best(fn, 2)
+    # the first call (5 s) is the untimed warm-up: the best of the two timed ones is 3 s
+    assert len(calls) == 3 and t == 3.0 and last == 3
