@@ -25,9 +25,10 @@ What :func:`retain_freed_memory` sets, once per process (``mallopt``): blocks up
 (2 GiB less a byte, the most ``mallopt`` takes) come from the heap, and the heap's free memory is not given back
 (:data:`TRIM_THRESHOLD` = -1, which mallopt(3) documents as "disables trimming completely").  So a process keeps
 its peak heap; larger blocks (the factors of 4096^2 cells) are still mapped and unmapped as before.  Results do not
-depend on it.  :class:`homog.reynolds.ReynoldsCell` calls it before its first factorisation; a process that
-must hand memory back to the system between cells calls ``retain_freed_memory(False)`` first, which also
-keeps later automatic calls from changing it.
+depend on it.  It is a process-wide setting, so the program chooses it (:mod:`homog.runtime`): where the program
+opted in, :class:`homog.reynolds.ReynoldsCell` calls it before its first factorisation; a process that must hand
+memory back to the system between cells calls ``retain_freed_memory(False)`` first, which also keeps later
+automatic calls from changing it.
 """
 from __future__ import annotations
 
@@ -60,7 +61,8 @@ def _mallopt():
 def retain_freed_memory(enable=None) -> bool:
     """Keep freed blocks in the heap for reuse (``enable=True``) or set glibc's initial thresholds again
     (``enable=False``: 128 kB each, fixed -- glibc's own dynamic raising of the mmap threshold stays off once any
-    threshold is set).  ``None`` (what the solvers call): enable, unless the process already chose.
+    threshold is set).  ``None`` (what an opted-in solve calls, homog.runtime): enable, unless the process already
+    chose.
 
     Returns True when the retaining thresholds are in effect.  Anywhere but glibc it does nothing and
     returns False."""

@@ -39,6 +39,11 @@ class Surface:
     seed, amplitudes : provenance of the random draw.
     units : str
         Always ``"m"``.
+
+    Statistics: a surface's are *measured* from its samples and are methods (``s.hrms()``, ``s.rms_slope()``,
+    ``s.D()``, ``s.tripp()``): each call computes, and some take options (``rms_slope(method=...)``).  A spectrum's
+    are *analytic* and are properties (``psd.hrms``, ``psd.rms_slope``, ``psd.D``).  So ``s.psd.hrms`` is the
+    target and ``s.hrms()`` what the sample achieved.
     """
 
     heights: np.ndarray
