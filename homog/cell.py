@@ -29,7 +29,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from . import _validate as V
+from . import validate as V
 from .psd import SelfAffinePSD
 
 __all__ = ["Cell", "choose_cell", "extent"]

@@ -13,7 +13,7 @@ the two half cells in series, which is exact for stripes:
 * Couette gap  ``c_f = (u_a^-2 + u_b^-2) / (u_a^-3 + u_b^-3)``,
 
 and ``<u dp/dx>`` is averaged over the x faces as ``c_f * (total face pressure
-gradient)``.  With these face quantities the reciprocity theorem of THEORY.md,
+gradient)``.  With these face quantities the reciprocity theorem (docs/theory.md, §Reciprocity),
 ``phi_s = (u_mean / h_rms)(phi_fp - 1)`` (case A), holds to solver tolerance.
 
 Cells with ``u < gap_cutoff`` are impermeable (contact).  Each connected fluid
@@ -46,10 +46,9 @@ import scipy.sparse.linalg as spla
 from llvmlite import ir as llvm_ir
 from numba.core import types
 from numba.extending import intrinsic
-from threadpoolctl import threadpool_limits
 
-from . import _redblack, defaults, heap
-from . import _validate as V
+from . import _redblack, defaults, runtime
+from . import validate as V
 from .errors import NoConvergence
 from .rim import rim_quadrature
 from .topology import percolation
@@ -539,10 +538,11 @@ class ReynoldsCell:
         if method == "auto":
             method = _auto_solver(m)
         self.method = method
-        # the next cell reuses this one's freed pages instead of faulting them in (homog.heap)
-        heap.retain_freed_memory()
+        # the next cell reuses this one's freed pages instead of faulting them in, where the program opted in
+        # (homog.runtime, homog.heap): a process-wide setting, so not the solve's own choice
+        runtime.prepare_heap()
         t0 = time.perf_counter()
-        with threadpool_limits(1):
+        with runtime.blas_limit():  # opt-in thread limit (homog.runtime)
             try:
                 self._factorise(method)
             except (ArithmeticError, ValueError) as e:
@@ -661,7 +661,7 @@ class ReynoldsCell:
             ss, be = _residual(self.kx, self.ky, wfx, wfy, self._unknown, x, rhs, cols, r)
             rn[cols], berr[cols] = np.sqrt(ss), be
 
-        with threadpool_limits(1):
+        with runtime.blas_limit():  # opt-in thread limit (homog.runtime)
             if self.method in ("cholmod", "cholesky", "direct"):
                 # iterative refinement with face-form residuals in twice the working precision (_residual): the
                 # factor is exact up to round-off amplified by the u^3 contrast.  A column stops when its residual

@@ -1,7 +1,7 @@
 """The rim of the real contact: sub-cell quadrature of the near-contact gap.
 
 Near the edge of an elastic contact the gap opens as ``u ~ C s^(3/2)`` (s the distance from the edge;
-docs/theory.md, "The rim of the real contact").  The area where ``0 < u < u_c`` is then a strip of width
+docs/theory.md, §Rim.  The area where ``0 < u < u_c`` is then a strip of width
 ``(u_c / C)^(2/3)`` along every contact line, and ``<1/u>`` over the rest grows as ``u_c^(-1/3)``: the shear
 factors phi_f and phi_fs are dominated by that strip (the paper's "rim area", Sec. 2.4).  A cell-centred sum
 ``mean(1/u_i)`` over the grid's fluid cells cannot see a strip narrower than a cell, so it grows with the
@@ -35,7 +35,7 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from . import _validate as V
+from . import validate as V
 
 __all__ = ["RimQuadrature", "rim_quadrature", "level_function"]
 

@@ -21,7 +21,7 @@ from homog import SelfAffinePSD, defaults
 from homog.io import atomic_h5, provenance
 from meanfield import LineContact, persson_table
 
-from .plots import _save
+from .plots import save_figure
 
 PSD = dict(q0=2e3, qr=2e4, hurst=0.8, hrms=1e-5, rms_slope=1.5)
 CYLINDER = dict(radius=2.5e-3, load=200.0, E_r=6.67e6, eta=0.1, tau1=5e6)
@@ -77,7 +77,7 @@ def run(out_dir, *, speeds=None, log=print):
     for a in ax:
         a.legend()
         a.grid(alpha=0.3)
-    path = _save(plt, fig, out_dir / "rim_sensitivity.png")
+    path = save_figure(fig, out_dir / "rim_sensitivity.png")
     log(f"-> {path}")
     return res
 
