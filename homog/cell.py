@@ -21,8 +21,10 @@ Two lengths decide a cell (docs/rim.md, "The cell of an anisotropic surface"):
   along y (the mirror rule for gamma < 1): 4 x 1 at gamma = 8, which lies within its sampling error of the
   4x longer cell (tests/test_rim.py).  ``python -m benchmarks cellsize`` repeats the study.
 
-A spectrum that would need more than ``max_points`` points along a side is truncated at the grid (q1 lowered
-to what the grid resolves), and the cell says so.
+A spectrum that would need more than ``max_points`` points along the cell's shorter side is truncated at the
+grid (q1 lowered to what the grid resolves), and the cell says so.  The cap is on the shorter side so that
+every Tripp number of a family resolves the same q1: an elongated cell has proportionally more points along
+its long side (and costs that much more).
 """
 from __future__ import annotations
 
@@ -70,7 +72,7 @@ def choose_cell(psd: SelfAffinePSD, *, accuracy=0.05, max_points=2048, wavelengt
 
     wavelengths : (kx, ky) roll-off wavelengths per side, to override the extent rule (e.g. for a cell-size
                   convergence study); default from the Tripp number
-    max_points : the most grid points along either side; beyond it the spectrum is truncated at the grid
+    max_points : the most grid points along the shorter side; beyond it the spectrum is truncated at the grid
     """
     if not isinstance(psd, SelfAffinePSD):
         raise ValueError(f"psd must be a SelfAffinePSD, got {type(psd).__name__}")
@@ -85,8 +87,8 @@ def choose_cell(psd: SelfAffinePSD, *, accuracy=0.05, max_points=2048, wavelengt
     # points per side to resolve q1 at ppw points per wavelength (even sizes: the FFT plans like them)
     want = [ppw * L * psd.q1 / (2 * math.pi) for L in size]
     q1 = psd.q1
-    if max(want) > max_points:
-        q1 = 2 * math.pi * max_points / (ppw * max(size))
+    if min(want) > max_points:
+        q1 = 2 * math.pi * max_points / (ppw * min(size))
     # (the 1e-9 keeps a product that is an integer up to round-off from rounding up to the next even size)
     shape = tuple(max(16, 2 * math.ceil(ppw * L * q1 / (4 * math.pi) - 1e-9)) for L in size)
     return Cell(shape=shape, size=size, q1=q1, truncated=q1 < psd.q1, points_per_wavelength=ppw,

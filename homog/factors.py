@@ -358,7 +358,8 @@ def factor_table(psd: SelfAffinePSD, *, E_r=None, pressures=None, separations=No
     ``shape`` (nx, ny) and ``size`` (Lx, Ly, m) may be omitted together: the cell is then chosen from the
     spectrum and ``accuracy`` by :func:`homog.cell.choose_cell` -- points per shortest wavelength from the
     accuracy, and a cell elongated along the long correlation direction of an anisotropic spectrum (4 x 1
-    roll-off wavelengths at gamma = 8); a spectrum beyond ``max_points`` per side is truncated at the grid.
+    roll-off wavelengths at gamma = 8); a spectrum beyond ``max_points`` along the shorter side is truncated at
+    the grid.
     ``params["shape"]``, ``params["size"]`` and ``params["cell"]`` record the choice.
 
     ``discretisation_check=True`` (elastic mode) solves the first realization once more on a grid of half the
