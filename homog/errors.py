@@ -32,6 +32,19 @@ class NoConvergence(RuntimeError):
         self.message = str(message)  # without the residual suffix, for errors that add their own context
         super().__init__(f"{message} (residual {self.residual:.3e} after {self.iterations} iterations)")
 
+    def __reduce__(self):
+        # rebuilt from its attributes, not by calling __init__ again: subclasses take other keyword-only
+        # arguments, and an error that fails to unpickle in the parent of a process pool surfaces as a
+        # BrokenProcessPool instead of itself (measured: a SealedTransition in a scene's worker did)
+        return _rebuild, (type(self), self.args, dict(self.__dict__))
+
+
+def _rebuild(cls, args, state):
+    e = cls.__new__(cls)
+    e.args = args
+    e.__dict__.update(state)
+    return e
+
 
 class UnresolvedSpectrum(ValueError):
     """The grid cannot represent the requested power spectrum.

@@ -45,3 +45,22 @@ def test_atomic_write_gives_the_file_the_processes_default_permissions(tmp_path)
     with atomic_h5(tmp_path / "x.h5") as f:
         f["a"] = 1
     assert stat.S_IMODE(os.stat(tmp_path / "x.h5").st_mode) == stat.S_IMODE(os.stat(plain).st_mode)
+
+
+def test_typed_errors_survive_pickling():
+    # a worker of a process pool sends its exception to the parent by pickle; one that fails to unpickle there
+    # surfaces as BrokenProcessPool instead of itself (a SealedTransition did, before NoConvergence.__reduce__)
+    import pickle
+
+    from homog.errors import NoConvergence
+    from meanfield.adaptive import AccuracyNotReached
+    from meanfield.linecontact import SealedTransition
+
+    errs = [NoConvergence("m", residual=1.5, iterations=3),
+            SealedTransition("s", residual=2.0, iterations=4, speed=1e-3, gap_min=2e-7, threshold=2.3e-7)]
+    for e in errs:
+        back = pickle.loads(pickle.dumps(e))
+        assert type(back) is type(e) and str(back) == str(e) and back.__dict__.keys() == e.__dict__.keys()
+        assert back.residual == e.residual and back.iterations == e.iterations
+    assert pickle.loads(pickle.dumps(errs[1])).threshold == 2.3e-7
+    assert issubclass(AccuracyNotReached, NoConvergence)  # it inherits the same reduction
