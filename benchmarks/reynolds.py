@@ -54,15 +54,19 @@ def _minor_faults():
 
 def _reynoldsflow(rf, gap, f):
     """ReynoldsFlow's phi_p on the same gap (unit cell), its time and its difference from ours; {} when it
-    returns no solution (no percolating path)."""
+    returns no solution (no percolating path).  Timed as ours is (_cells_twice): the first call on this gap in
+    the process (its JIT compiled beforehand, as ours is cached) and the same gap again."""
     t = time.perf_counter()
     sol = rf.solve_fluid_problem(gap, boundary_mode="periodic", rtol=1e-10)
     t_rf = time.perf_counter() - t
     if sol[0] is None:
         return {}
     Q, _ = rf.compute_total_flux(sol[0], sol[2], gap.shape[0], boundary_mode="periodic")
+    t = time.perf_counter()
+    rf.solve_fluid_problem(gap, boundary_mode="periodic", rtol=1e-10)
+    t_again = time.perf_counter() - t
     phi = Q / f.mean_gap ** 3
-    return dict(rf_s=t_rf, rf_phi_p=phi, rf_rel_diff=abs(phi - f.phi_p[0, 0]) / f.phi_p[0, 0])
+    return dict(rf_s=t_rf, rf_again_s=t_again, rf_phi_p=phi, rf_rel_diff=abs(phi - f.phi_p[0, 0]) / f.phi_p[0, 0])
 
 
 def run(sizes=None):
@@ -115,6 +119,8 @@ def run(sizes=None):
         if alt is not None:
             line += (f"; cholespy (reference BLAS): {alt['total_s']:.3f} s (setup {alt['setup_s']:.3f} s), "
                      f"cholespy/ours = {alt['total_s'] / total:.2f}, |dphi_p|/phi_p = {alt['phi_p_rel_diff']:.1e}")
+        if "rf_again_s" in row:
+            line += f"; ReynoldsFlow {row['rf_s']:.3f} s first, {row['rf_again_s']:.3f} s again"
         print(line, flush=True)
     ref = rows[-1]
     print("time against error (reference: the finest grid):")
@@ -160,7 +166,8 @@ def near_percolation(fine, psd, sizes, rf, loads=(0.15, 0.2, 0.25, 0.3)):
             if rf is not None and n <= 512 and f.percolates[0]:
                 row.update(_reynoldsflow(rf, gap, f))
                 if "rf_s" in row:
-                    line += f"; ReynoldsFlow {row['rf_s']:.1f} s, |dphi_p|/phi_p = {row['rf_rel_diff']:.1e}"
+                    line += (f"; ReynoldsFlow {row['rf_s']:.1f} / {row['rf_again_s']:.1f} s, "
+                             f"|dphi_p|/phi_p = {row['rf_rel_diff']:.1e}")
             out.append(row)
             print(line, flush=True)
     return out
