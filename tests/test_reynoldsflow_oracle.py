@@ -2,7 +2,8 @@
 
 ReynoldsFlow is a test oracle only (``pip install -e ".[peers]"``), never a runtime dependency; without it this
 module is skipped.  Both codes get the same contact gap, with gaps below 1e-3 h_rms set to contact in the field
-itself, so they solve one problem (our ``gap_cutoff=0`` adds no cutoff of its own).
+itself, so they solve one problem (our ``gap_cutoff`` is set below every nonzero gap of these contact gaps, so it
+adds no cutoff of its own; it must be positive where there is contact, since phi_f diverges at the edges).
 """
 import logging
 import math
@@ -13,6 +14,9 @@ import pytest
 from homog import SelfAffinePSD, cell_factors, generate_surface, solve_contact
 
 pytestmark = [pytest.mark.peers, pytest.mark.slow]
+
+# below every nonzero gap of the shared contact gaps (the fluid set is u > 0, as in ReynoldsFlow)
+_CUTOFF = 1e-12
 
 
 @pytest.fixture(scope="module")
@@ -36,7 +40,7 @@ def _shared_gap(s, load):
 def test_phi_p_agrees_with_reynoldsflow_on_a_shared_contact_gap(rf, surface):
     for load in (0.05, 0.15):  # A/A0 = 0.12 and 0.32: both percolate
         r, gap = _shared_gap(surface, load)
-        ours = cell_factors(gap, surface.size, hrms=surface.psd.hrms, gap_cutoff=0.0)
+        ours = cell_factors(gap, surface.size, hrms=surface.psd.hrms, gap_cutoff=_CUTOFF * surface.psd.hrms)
         assert ours.percolates[0]
         sol = rf.solve_fluid_problem(gap, boundary_mode="periodic", rtol=1e-10)
         assert sol[0] is not None
@@ -53,7 +57,7 @@ def test_phi_p_agrees_with_reynoldsflow_on_a_shared_contact_gap(rf, surface):
 
 def test_past_percolation_both_codes_find_no_flow(rf, surface):
     r, gap = _shared_gap(surface, 0.4)
-    ours = cell_factors(gap, surface.size, hrms=surface.psd.hrms, gap_cutoff=0.0)
+    ours = cell_factors(gap, surface.size, hrms=surface.psd.hrms, gap_cutoff=_CUTOFF * surface.psd.hrms)
     assert not ours.percolates[0] and ours.phi_p[0, 0] == 0.0  # exactly zero: no through path along x
     sol = rf.solve_fluid_problem(gap, boundary_mode="periodic", rtol=1e-10)
     assert sol[0] is None  # ReynoldsFlow: no percolating cluster, no solution
