@@ -6,6 +6,8 @@
                        similarity problem, solved for its eigenvalue; gives the exact asymptotic central-film
                        constant C of H_c = C M^(-1/5)
 ``soft_ehl_central_film``  h_c of that asymptote in SI units
+``martin_friction``   friction of the rigid-isoviscous cylinder (Martin), fully flooded, in closed form, for each
+                       treatment of the cavitated zone: the exact check of LineContact's mu and its parts
 
 Why an inlet problem.  At large M the pressure is Hertzian and the film is flat (h = h_c) under the contact;
 h_c is set in a thin layer at the inlet edge x = -a, where the Hertz pressure behaves as A sqrt(xi)
@@ -37,7 +39,8 @@ from threadpoolctl import threadpool_limits
 from homog import _validate as V
 from homog.errors import NoConvergence
 
-__all__ = ["moes_groups", "martin_film", "soft_ehl_inlet", "soft_ehl_central_film", "InletSolution"]
+__all__ = ["moes_groups", "martin_film", "martin_friction", "soft_ehl_inlet", "soft_ehl_central_film",
+           "InletSolution"]
 
 MARTIN_REYNOLDS = 4.895  # w h0 / (eta u_m R), Reynolds (Swift-Stieber) outlet [lit: Martin 1916; THEORY.md]
 
@@ -57,6 +60,58 @@ def martin_film(*, load, radius, eta, speed):
     """Minimum film (m) of the rigid-isoviscous line contact, pure sliding, Reynolds outlet condition."""
     w, R = V.positive("load", load), V.positive("radius", radius)
     return MARTIN_REYNOLDS * V.positive("eta", eta) * V.positive("speed", speed) / 2 * R / w
+
+
+def _martin_constants():
+    """Closed-form constants of Martin's solution on h = h0 (1 + xi^2), x = sqrt(2 R h0) xi, pure sliding.
+
+    Reynolds, flux v h*/2 (h* = h0 Hc): dp/dx = 6 eta v (h - h*)/h^3, p(-inf) = 0, Reynolds outlet p = p' = 0 at
+    xi_c (Hc = 1 + xi_c^2).  With the antiderivatives from xi = -inf, I_k = int dxi / H^k (k = 1, 2, 3),
+    the outlet condition is I_2(xi_c) = Hc I_3(xi_c), and the load int p dx = 12 eta v R / h0 * int Pi dxi
+    with int Pi dxi = -int xi (H - Hc)/H^3 dxi = 1/(4 Hc) exactly (by parts; Pi(xi_c) = 0), i.e. w h0 = 3 eta v R/Hc
+    (= 4.8950 eta u_m R: Martin's constant).  Friction integrands in units of eta v sqrt(2R/h0):
+    Couette 1/H, Poiseuille on the cylinder -h p'/2 -> -3 (H - Hc)/H^2, macro-rolling -p h' = h p' (by parts,
+    p h -> 0 at both ends) -> 6 (H - Hc)/H^2 over the film, and in the cavity (xi > xi_c): full-gap shear 1/H
+    (Swift-Stieber as the solver had it), the JFO streamers' fluid fraction Hc/H -> Hc/H^2, or nothing."""
+    from scipy.optimize import brentq
+
+    def I1(x):
+        return math.atan(x) + math.pi / 2
+
+    def I2(x):
+        return x / (2 * (1 + x * x)) + I1(x) / 2
+
+    def I3(x):
+        H = 1 + x * x
+        return x / (4 * H * H) + 3 * x / (8 * H) + 3 * I1(x) / 8
+
+    xc = brentq(lambda x: I2(x) - (1 + x * x) * I3(x), 0.1, 1.0, xtol=1e-15)
+    Hc = 1 + xc * xc
+    film = I1(xc) - Hc * I2(xc)        # int (H - Hc)/H^2 dxi over the film: (H - Hc)/H^2 = 1/H - Hc/H^2
+    tail1 = math.pi - I1(xc)           # int dxi/H over the cavity
+    tail2 = math.pi / 2 - I2(xc)       # int dxi/H^2 over the cavity
+    return dict(xi_c=xc, Hc=Hc, couette_film=I1(xc), pressure_film=film, cavity={
+        "swift-stieber": tail1, "jfo": Hc * tail2, "none": 0.0})
+
+
+def martin_friction(*, load, radius, eta, speed, cavitation="jfo"):
+    """Friction of the smooth rigid cylinder sliding on a flat (Martin, fully flooded, Reynolds outlet), in closed
+    form (:func:`_martin_constants`).  ``load`` N/m, ``radius`` m, ``eta`` Pa s, ``speed`` m/s; ``cavitation``:
+    "jfo" (the streamers' fluid fraction h*/h shears in the cavity), "swift-stieber" (the full gap shears, as
+    LineContact's cavitation="swift-stieber"), or "none" (no shear in the cavity).
+
+    Returns a dict: mu and the coefficients couette, poiseuille, fluid_rolling on the cylinder (summing to mu),
+    h_min (m), xi_c (the outlet in units of sqrt(2 R h_min)).  Constants: xi_c = 0.475130, w h0 = 2.44748 eta v R;
+    mu sqrt(R/(2 h0)) = 1.67289 (jfo), 1.48768 (none), 1.94825 (swift-stieber), evaluated from the closed forms."""
+    w, R = V.positive("load", load), V.positive("radius", radius)
+    eta, v = V.positive("eta", eta), V.positive("speed", speed)
+    cavitation = V.choice("cavitation", cavitation, ("jfo", "swift-stieber", "none"))
+    c = _martin_constants()
+    h0 = 3 * eta * v * R / c["Hc"] / w
+    unit = eta * v * math.sqrt(2 * R / h0) / w  # friction coefficient per unit dimensionless integral
+    parts = dict(couette=unit * (c["couette_film"] + c["cavity"][cavitation]),
+                 poiseuille=-3 * unit * c["pressure_film"], fluid_rolling=6 * unit * c["pressure_film"])
+    return dict(mu=sum(parts.values()), h_min=h0, xi_c=c["xi_c"], **parts)
 
 
 @dataclass(frozen=True)

@@ -72,10 +72,12 @@ def hertz_line(*, load, radius, E_r):
     return a, 2 * load / (math.pi * a)
 
 
-def _log_kernel(X):
-    """K[i, j] = int hat_j(t) ln|X_i - t| dt for hat functions on the nodes X (exact)."""
+def _log_kernel(X, at=None):
+    """K[i, j] = int hat_j(t) ln|x_i - t| dt for hat functions on the nodes X (exact), at the points x = ``at``
+    (default: the nodes themselves)."""
     X = np.asarray(X, dtype=float)
     n = X.size
+    at = X if at is None else np.asarray(at, dtype=float)
 
     def F0(u):  # int ln|u| du
         with np.errstate(divide="ignore", invalid="ignore"):
@@ -85,8 +87,8 @@ def _log_kernel(X):
         with np.errstate(divide="ignore", invalid="ignore"):
             return np.where(u == 0, 0.0, 0.5 * u * u * np.log(np.abs(u)) - 0.25 * u * u)
 
-    K = np.zeros((n, n))
-    xi = X[:, None]
+    K = np.zeros((at.size, n))
+    xi = at[:, None]
     for seg in range(n - 1):
         a, b = X[seg], X[seg + 1]
         h = b - a
@@ -103,8 +105,11 @@ class _Jacobian:
     the column j of entries (j + d, j)), the gap rows [kel K, I + kel K diag(dpc), -1] and the load row
     [wq, wq dpc, 0]."""
 
-    def __init__(self, P_bands, U_bands, kK, dpc, wq):
+    def __init__(self, P_bands, U_bands, kK, dpc, wq, load_P=None, load_U=None):
         self.P_bands, self.U_bands, self.kK, self.dpc, self.wq = P_bands, U_bands, kK, dpc, wq
+        # the load row: d/dP and d/dU (the far inlet's load adds entries at the first two nodes)
+        self.load_P = wq if load_P is None else load_P
+        self.load_U = wq * dpc if load_U is None else load_U
         self.n = dpc.size
 
     @staticmethod
@@ -121,7 +126,7 @@ class _Jacobian:
         dP, dU, dU0 = dz[:n], dz[n:2 * n], dz[2 * n]
         dp0 = dP + self.dpc * dU
         return np.concatenate([self.band_matvec(self.P_bands, dP) + self.band_matvec(self.U_bands, dU),
-                               dU + self.kK @ dp0 - dU0, [self.wq @ dp0]])
+                               dU + self.kK @ dp0 - dU0, [self.load_P @ dP + self.load_U @ dU]])
 
     def dense(self):
         n = self.n
@@ -133,8 +138,8 @@ class _Jacobian:
         J[n:2 * n, :n] = self.kK
         J[n:2 * n, n:2 * n] = self.kK * self.dpc[None, :] + np.eye(n)
         J[n:2 * n, 2 * n] = -1.0
-        J[2 * n, :n] = self.wq
-        J[2 * n, n:2 * n] = self.wq * self.dpc
+        J[2 * n, :n] = self.load_P
+        J[2 * n, n:2 * n] = self.load_U
         return J
 
 
@@ -175,10 +180,19 @@ class LineContact:
     phi_s, phi_f, phi_fs, phi_fp) and ``hrms`` (a :class:`homog.FactorTable`, or mean-field factors), or
     None for smooth surfaces (no asperity contact, all phi = 1, phi_s = 0);  case : "A" (roughness on the
     stationary cylinder) or "B" (roughness on the sliding flat);  nodes : mesh size.
-    inlet, outlet : domain ends in units of the length scale l.  A short inlet starves the film in the
-    hydrodynamic regime: with inlet = 6 the rigid-isoviscous film is ~3 % below Martin's flooded value,
-    with inlet = 24 it matches it to 0.1 % (mesh-extrapolated); soft, elastic-dominated contacts are
-    insensitive to it.  phi_p_min : conductance floor added to phi_p (where the contact percolates, phi_p = 0).
+    cavitation : "jfo" (default) or "swift-stieber", what shears in the cavitated zone (see ``_cavity_fraction``).
+    Both use the Reynolds (Swift-Stieber) rupture condition p = p' = 0 for the pressure, which is also the
+    Jakobsson-Floberg-Olsson rupture condition; with a fully flooded inlet and no reformation inside the domain
+    the two pressure fields are the same.  "jfo": mass conservation, the film ruptures into streamers that carry
+    the rupture flux, so only the fluid fraction theta = q / (Couette flux) shears (Jakobsson & Floberg 1957,
+    Olsson 1965, Elrod 1981; Dowson & Taylor, Annu. Rev. Fluid Mech. 11, 35, 1979).  "swift-stieber": the full
+    gap shears in the cavity (the solver's behaviour before issue 22), which does not conserve mass and
+    overestimates the friction (+16 % on the rigid cylinder, ``meanfield.ehl.martin_friction``).
+    inlet, outlet : domain ends in units of the length scale l (defaults 4 and 1.6).  The contact is fully
+    flooded: beyond the ends the gap is extended by its exact elastic form (parabola + log-kernel deflection of
+    the solved pressure), and the film friction of the far fields (x < -inlet l, x > outlet l) is added by
+    quadrature (``_tails``), so that mu does not depend on where the mesh ends; the inlet pressure is the
+    far-field Reynolds integral instead of 0 (``_inlet_pressure``).  Pass them to force a domain.  phi_p_min : conductance floor added to phi_p (where the contact percolates, phi_p = 0).
     fb_eps : final smoothing of the cavitation complementarity (> 0).  It leaves a flux defect that grows as
     fb_eps^2 / v^2 where asperities carry the load: with 1e-12 the O-ring cord at 155.5 N lost 4e-5 of its
     throughput at 1e-6 m/s, with 1e-14 4e-9, the same iterations and mu (measured over the paper's 28
@@ -191,7 +205,7 @@ class LineContact:
     _MESH_CORE_BOUNDARY = 2.0
 
     def __init__(self, *, radius, load, E_r, eta, tau1=0.0, factors=None, case="A", nodes=301,
-                 inlet=4.0, outlet=1.6, phi_p_min=1e-6, fb_eps=1e-14):
+                 inlet=4.0, outlet=1.6, phi_p_min=1e-6, fb_eps=1e-14, cavitation="jfo"):
         self.R = V.positive("radius", radius)
         self.w = V.positive("load", load)
         self.E_r = V.positive("E_r", E_r)
@@ -201,6 +215,7 @@ class LineContact:
         self.n = V.integer("nodes", nodes, lo=21)
         self.inlet = V.positive("inlet", inlet)
         self.outlet = V.positive("outlet", outlet)
+        self.cavitation = V.choice("cavitation", cavitation, ("jfo", "swift-stieber"))
         if factors is not None and not hasattr(factors, "interpolate"):
             raise ValueError("factors must provide interpolate(u) (e.g. a homog.FactorTable) or be None")
         # phi_s and phi_fs change sign between the cases (eq 8); a table made for the other case would
@@ -245,6 +260,7 @@ class LineContact:
             self.wq = wq  # integral of each hat function
             # face i+1/2 sits dX_i / 2 downstream of node i: extrapolation weight from node i-1 to node i
             self._beta = np.concatenate([[0.0], 0.5 * dx[1:] / dx[:-1]])
+            self._tail_nodes = {end: self._tail_quadrature(X[0 if end == "inlet" else -1]) for end in ("inlet", "outlet")}
         self.delta = self.ell ** 2 / self.R
         self.ps = self.w / self.ell
         self.kel = 2 * self.ps * self.ell / (math.pi * self.E_r * self.delta)
@@ -254,6 +270,19 @@ class LineContact:
             self._kK_key = (key, self.kel)
             self._kK = self.kel * self.K  # the elastic block of the Jacobian (constant on a mesh)
             self._kKT = np.asfortranarray(self._kK.T)
+
+    # Gauss-Legendre points of the far-field quadratures in t = X_end / X in (0, 1]: a parabolic gap makes the
+    # integrands ~ 1/X^2 dX = dt / X_end, smooth in t, and the log-kernel deflection adds t^2 ln t terms
+    # (measured: 16 -> 32 points change mu by < 1e-12 on the Fig. 1 cylinder)
+    _TAIL_POINTS = 32
+
+    def _tail_quadrature(self, X_end):
+        """Points X (scaled) beyond the domain end ``X_end`` (its sign gives the side), weights dX, and the log kernel
+        of the mesh's hat functions there (the elastic deflection of the gap outside the domain)."""
+        t, wt = np.polynomial.legendre.leggauss(self._TAIL_POINTS)
+        t, wt = 0.5 * (t + 1), 0.5 * wt
+        Xq = X_end / t
+        return Xq, abs(X_end) * wt / t ** 2, _log_kernel(self.X, at=Xq)
 
     def _mesh(self, a, layer, boundary=False):
         """Nodes on [-inlet, outlet] (units of l) by equidistribution of a density that is uniform inside
@@ -346,10 +375,13 @@ class LineContact:
         rho = np.sqrt(P ** 2 + cR ** 2 + self._eps ** 2)
         F = np.empty(2 * n + 1)
         F[:n] = P + cR - rho
-        F[0], F[n - 1] = P[0], P[n - 1]
+        (A_in, B_in, C_in), (a_in, b_in, c_in) = self._inlet_moments(U[0])
+        # fully flooded inlet: the pressure the far field x < -inlet l builds (``_inlet_moments``); cavitated outlet
+        F[0], F[n - 1] = P[0] - self.lam * (A_in - J[0] * B_in), P[n - 1]
         p0 = P + f["pc"]
         F[n:2 * n] = U - U0 - 0.5 * X ** 2 + self.kel * (K @ p0)
-        F[2 * n] = self.wq @ p0 - 1.0
+        # the load, with the far inlet's share lam (a - J_0 b) (O(L^-2) of w: 2 % at the default inlet, rigid)
+        F[2 * n] = self.wq @ p0 + self.lam * (a_in - J[0] * b_in) - 1.0
         if not jac:
             return F, None
         # Reynolds rows: dR/dP tridiagonal, dR/dU with bands -2 .. +1 (second-order upwind), stored by offset
@@ -379,7 +411,37 @@ class LineContact:
         diag = 1 - P / rho
         diag[0] = diag[-1] = 1.0
         Pb[0] += diag
-        return F, _Jacobian(Pb, Ub, self._kK, f["dpc"], self.wq)
+        # the inlet row: P_0 - lam (A(U_0) - J_0 B(U_0)), J_0 the first face's flux (a function of P_0, P_1, U_0, U_1)
+        lam = self.lam
+        Pb[0][0] += lam * B_in * g[0]
+        Pb[-1][1] = -lam * B_in * g[0]
+        Ub[0][0] = -lam * (-2 * B_in - dJa[0] * B_in + 3 * J[0] * C_in)
+        Ub[-1][1] = lam * B_in * dJb[0]
+        load_P, load_U = self.wq.copy(), self.wq * f["dpc"]
+        load_P[0] += lam * b_in * g[0]
+        load_P[1] -= lam * b_in * g[0]
+        load_U[0] += lam * (-2 * b_in - dJa[0] * b_in + 3 * J[0] * c_in)
+        load_U[1] -= lam * b_in * dJb[0]
+        return F, _Jacobian(Pb, Ub, self._kK, f["dpc"], self.wq, load_P, load_U)
+
+    def _inlet_moments(self, U_L):
+        """(A, B, C) = int dX / U^k and (a, b, c) = int (X_0 - X) dX / U^k (k = 2, 3, 4) over the far inlet X < X_0
+        on the parabolic extension U = U_L + (X^2 - X_0^2)/2 of the gap (scaled units).
+
+        The fully flooded pressure at the inlet end is p(-L) = int_-inf^-L 6 eta v (u - h*)/u^3 dx, in scaled units
+        P_0 = lam (A - J_0 B) with J_0 = h*/delta the throughput (smooth factors: at the inlet end u >> h_rms).
+        It is O(L^-3) of the peak pressure (8 eta v R^2/L^3 on the bare parabola); imposing it instead of p = 0
+        leaves the error of the gap's extension, whose curvature differs from 1/R by the elastic deflection's
+        far field -(2 w/(pi E_r)) ln|x| + O(1/x): relative O(ln L / L^2), so O(L^-5 ln L) in the pressure.
+        The far inlet also carries load, int_-inf^-L p dx = X_0 P_0 - int X P' dX = lam (a - J_0 b), O(L^-2) of w
+        (4 eta v R^2 / L^2 on the parabola), which the load balance must include; its elastic deflection near the
+        contact is, up to a uniform shift taken up by the approach u0, O(L^-3) and is left out."""
+        Xq, wq, _ = self._tail_nodes["inlet"]
+        X0 = self.X[0]
+        Uq = U_L + 0.5 * (Xq ** 2 - X0 ** 2)
+        inv = 1.0 / Uq
+        lever = wq * (X0 - Xq)
+        return (tuple(float(wq @ inv ** k) for k in (2, 3, 4)), tuple(float(lever @ inv ** k) for k in (2, 3, 4)))
 
     def _film_estimate(self):
         """Film thickness estimate (m): the larger of the rigid (Martin) and soft-EHL (h_c ~ 3 R (2U)^0.6
@@ -437,7 +499,7 @@ class LineContact:
                 # W^T = A^-T (kel K)^T and v = A^-T wq from one banded solve with n + 1 right-hand sides
                 rhs = np.empty((n, n + 1), order="F")
                 rhs[:, :n] = self._kKT
-                rhs[:, n] = jac.wq
+                rhs[:, n] = jac.load_P
                 X = sla.solve_banded((1, 1), abT, rhs, overwrite_b=True, check_finite=False)
         except (np.linalg.LinAlgError, ValueError):
             return self._dense_step(F, jac.dense())
@@ -454,7 +516,7 @@ class LineContact:
         S[:n, :n] -= WBt.T
         S[np.arange(n), np.arange(n)] += 1.0
         S[:n, n] = -1.0
-        S[n, :n] = jac.wq * jac.dpc - vB
+        S[n, :n] = jac.load_U - vB
         S[n, n] = 0.0
         F1, F2, F3 = F[:n], F[n:2 * n], F[2 * n]
         rhs = np.concatenate([-F2 + F1 @ Wt, [-F3 + v @ F1]])
@@ -719,6 +781,79 @@ class LineContact:
         except NoConvergence:
             return self._continue(r_mid, target, depth + 1, tol)
 
+    def _cavity_fraction(self, P, U, f, J, wet):
+        """The fluid fraction theta of the nodes (1 where the film is full), the throughput that leaves through the
+        outlet end, and the number of reformations inside the domain.
+
+        The cavitated nodes are those where the complementarity's Reynolds side is active (P ~ 0, flux created:
+        ``wet`` false).  With cavitation = "jfo" a cavity is filled by streamers that carry the flux q entering it
+        (mass conservation, p = 0 so no Poiseuille flow): theta = q / C with C = u + h_rms phi_s the Couette flux
+        of a full film (scaled), clipped to [0, 1].  The pressure field is the Reynolds one; it is the JFO field as
+        long as no full film re-forms downstream of a cavity inside the domain (``reformations`` counts such
+        re-formations: there the Reynolds pressure assumes a full film where JFO would carry the streamers'
+        deficit; 0 on every smooth and rough contact measured, README).  "swift-stieber": theta = 1."""
+        n = self.n
+        cav = np.zeros(n, bool)
+        cav[1:-1] = ~wet
+        cav[-1] = cav[-2]
+        starts = np.nonzero(cav[1:] & ~cav[:-1])[0] + 1
+        ends = np.nonzero(~cav[1:] & cav[:-1])[0] + 1  # first full node after a cavity
+        theta = np.ones(n)
+        if self.cavitation == "swift-stieber":
+            return theta, None, int(ends.size)
+        C = U + self.S * f["phis"]
+        flux_out = float(J[-1])
+        for i0 in starts:
+            i1 = ends[ends > i0][0] if np.any(ends > i0) else n
+            q = float(J[i0 - 1])  # the face flux entering the cavity: the throughput of the full film upstream
+            with np.errstate(divide="ignore", invalid="ignore"):
+                theta[i0:i1] = np.where(C[i0:i1] > q, np.clip(q / C[i0:i1], 0.0, 1.0), 1.0)
+            if i1 == n:
+                flux_out = q
+        return theta, flux_out, int(ends.size)
+
+    def _tails(self, P, U, U0, J0, flux_out, v):
+        """The friction of the far fields beyond both domain ends (N/m per part), by quadrature on the gap's exact
+        extension U = U0 + X^2/2 - kel int p0 ln|X - X'| (the solved pressure's elastic deflection, whose far field
+        -(2 w/(pi E_r)) ln|x| changes the tails by O(ln L / L^3)).
+
+        Inlet (x < -L, full film, flux J0): Couette eta v phi/u, the pressure gradient of the Reynolds flux
+        dp/dx = 12 eta (C v/2 - q)/(u^3 phi_p); on the cylinder Poiseuille (phi_fp - 2) u p'/2 and macro-rolling
+        -int p u' = -p(-L) u(-L) + int u p' (by parts, p u -> 0 at -inf); on the counter-surface -phi_fp u p'/2.
+        On the parabola the three are 2, -6 and +12 eta v R / L: mu's 1/L convergence on a truncated domain.
+        Outlet (x > L, cavitated, p = 0): the Couette stress of the fluid fraction (theta = q / C for "jfo", whose
+        tail is O(L^-3); theta = 1 for "swift-stieber", 2 eta v R / L).  Returns the parts and, for independent
+        checks (the energy balance), the tail fields in SI units."""
+        p0 = P + self._fac(U, deriv=False)["pc"]
+        tails, fields = {}, {}
+        for end in ("inlet", "outlet"):
+            Xq, wq, Kq = self._tail_nodes[end]
+            Uq = np.maximum(U0 + 0.5 * Xq ** 2 - self.kel * (Kq @ p0), 1e-12)
+            fa = self._fac(Uq, deriv=False)
+            ff = self._friction_factors(Uq)
+            C = Uq + self.S * fa["phis"]
+            shear = ff["phif"] + ff["phifs"]
+            if end == "inlet":
+                theta = np.ones_like(Uq)
+                dPdX = self.lam * (C - J0) / (Uq ** 3 * fa["phip"])
+            else:
+                theta = np.ones_like(Uq) if flux_out is None else np.where(
+                    C > flux_out, np.clip(flux_out / np.maximum(C, 1e-300), 0.0, 1.0), 1.0)
+                dPdX = np.zeros_like(Uq)
+            pd = self.ps * self.delta  # u dp in N/m
+            UdP = wq * Uq * dPdX
+            tails[end] = dict(
+                couette=self.eta * v * self.ell / self.delta * float(wq @ (theta * shear / Uq)),
+                poiseuille=pd * float(UdP @ (0.5 * (ff["phifp"] - 2))),
+                fluid_rolling=pd * ((-P[0] * U[0] if end == "inlet" else 0.0) + float(UdP.sum())),
+                adhesive=self.tau1 * self.ell * float(wq @ ff["A"]),
+                poiseuille_lower=-pd * float(UdP @ (0.5 * ff["phifp"])))
+            fields[end] = dict(x=Xq * self.ell, weight=wq * self.ell, gap=Uq * self.delta, theta=theta,
+                               dpdx=dPdX * self.ps / self.ell,
+                               # the far field's load int p dx = int (X_0 - X) P' dX (by parts; 0 at the outlet)
+                               load=self.ps * self.ell * float((wq * (self.X[0] - Xq)) @ dPdX))
+        return tails, fields
+
     def _result(self, v, z, it, res):
         n = self.n
         P, U, U0 = z[:n], z[n:2 * n], z[2 * n]
@@ -735,7 +870,7 @@ class LineContact:
         # p >= 0 exactly: the smoothed complementarity leaves cavitated nodes at +-1e-16 of the peak pressure
         # (found by the property test), and the Dirichlet ends carry round-off of 1e-19 from the Newton update
         p = np.maximum(P * self.ps, 0.0)
-        p[0] = p[-1] = 0.0
+        p[-1] = 0.0  # p[0] is the far inlet's pressure (``_inlet_moments``), O(L^-3) of the peak
         pc = f["pc"] * self.ps
         u = U * self.delta
         eta = self.eta
@@ -744,17 +879,29 @@ class LineContact:
         dx = np.diff(x)
         um, pm = 0.5 * (u[1:] + u[:-1]), 0.5 * (p[1:] + p[:-1])
         du, dp = np.diff(u), np.diff(p)
+        theta, flux_out, reform = self._cavity_fraction(P, U, f, J, wet)
         fm = {k: 0.5 * (f[k][1:] + f[k][:-1]) for k in ("phif", "phifs", "phifp", "A")}
+        thm = 0.5 * (theta[1:] + theta[:-1])
         with np.errstate(divide="ignore"):
-            couette = np.sum((fm["phif"] + fm["phifs"]) * eta * v / um * dx)
+            couette = np.sum(thm * (fm["phif"] + fm["phifs"]) * eta * v / um * dx)
         poiseuille = np.sum(0.5 * (fm["phifp"] - 2) * um * dp)
         rolling = -np.sum(pm * du)
         adhesive = self.tau1 * np.sum(fm["A"] * dx)
-        down = -couette - np.sum(0.5 * fm["phifp"] * um * dp)
+        lower_poiseuille = -np.sum(0.5 * fm["phifp"] * um * dp)
+        tails, fields = self._tails(P, U, z[2 * n], J[0], flux_out, v)
+        for end in tails.values():  # the far fields, part by part (cylinder and counter-surface alike)
+            couette += end["couette"]
+            poiseuille += end["poiseuille"]
+            rolling += end["fluid_rolling"]
+            adhesive += end["adhesive"]
+            lower_poiseuille += end["poiseuille_lower"]
+        # eq 31 over the whole line: p u -> 0 at both infinities, and the inlet tail's rolling carries the
+        # -p(-L) u(-L) of its integration by parts, so the two bodies' sums cancel identically.  ``balance`` is
+        # therefore a consistency identity of the discrete products (3e-16 on any state), not a check of mu
+        down = -couette + lower_poiseuille
         up_fluid = couette + poiseuille + rolling
-        boundary = p[-1] * u[-1] - p[0] * u[0]
         scale = max(abs(couette), abs(poiseuille), abs(rolling), 1e-300)
-        balance = abs(down + up_fluid + boundary) / scale
+        balance = abs(down + up_fluid) / scale
         # solid macro-rolling (Appendix A): -p_cont [grad u_up - grad u E_down / (E_down + E_up)] vanishes
         # identically on the nominally flat, rigid counter-surface (E_down -> inf, u_down = 0; the paper's Sec. 2.5)
         parts = dict(adhesive=adhesive / self.w, couette=couette / self.w, poiseuille=poiseuille / self.w,
@@ -762,12 +909,16 @@ class LineContact:
         # the counter-surface (eqs caseA.down, caseA.down1): the viscous stress with the opposite sign and half the
         # Poiseuille term; no macro-rolling (flat and rigid, grad u_down = 0); the asperity shear reversed
         lower = dict(adhesive=-adhesive / self.w, couette=-couette / self.w,
-                     poiseuille=-np.sum(0.5 * fm["phifp"] * um * dp) / self.w, fluid_rolling=0.0, solid_rolling=0.0)
+                     poiseuille=lower_poiseuille / self.w, fluid_rolling=0.0, solid_rolling=0.0)
         mu = sum(parts.values())
-        fluid = float(self.wq @ P)
+        fluid = float(self.wq @ P) + fields["inlet"]["load"] / self.w
         return LineContactResult(speed=v, mu=mu, parts=parts, h_min=float(u.min()),
                                  h_central=float(np.interp(0.0, x, u)), u0=float(U0 * self.delta),
                                  fluid_load_fraction=fluid, x=x, p_fluid=p, p_cont=pc, gap=u, balance=balance,
                                  iterations=it, residual=res,
                                  info=dict(ell=self.ell, criterion=getattr(self, "last_criterion", "residual"),
-                                           mass_balance=mass), parts_lower=lower)
+                                           mass_balance=mass, cavitation=self.cavitation, theta=theta,
+                                           reformations=reform, domain=(float(x[0]), float(x[-1])),
+                                           tails={e: {k: t / self.w for k, t in d.items()} for e, d in tails.items()},
+                                           tail_fields=fields),
+                                 parts_lower=lower)
