@@ -229,6 +229,7 @@ class LineContact:
         self._eps = self.fb_eps
         self.hrms = float(getattr(factors, "hrms", 0.0)) if factors is not None else 0.0
         self.a_hertz, self.p_hertz = hertz_line(load=self.w, radius=self.R, E_r=self.E_r)
+        self._far = 1.0  # weight of the far inlet's pressure and load (``_system``)
 
     # ------------------------------------------------------------------ mesh and scales
     def _setup(self, speed):
@@ -377,11 +378,12 @@ class LineContact:
         F[:n] = P + cR - rho
         (A_in, B_in, C_in), (a_in, b_in, c_in) = self._inlet_moments(U[0])
         # fully flooded inlet: the pressure the far field x < -inlet l builds (``_inlet_moments``); cavitated outlet
-        F[0], F[n - 1] = P[0] - self.lam * (A_in - J[0] * B_in), P[n - 1]
+        far = self._far * self.lam  # 0 on the first pass of a cold start (``_solve_once``)
+        F[0], F[n - 1] = P[0] - far * (A_in - J[0] * B_in), P[n - 1]
         p0 = P + f["pc"]
         F[n:2 * n] = U - U0 - 0.5 * X ** 2 + self.kel * (K @ p0)
         # the load, with the far inlet's share lam (a - J_0 b) (O(L^-2) of w: 2 % at the default inlet, rigid)
-        F[2 * n] = self.wq @ p0 + self.lam * (a_in - J[0] * b_in) - 1.0
+        F[2 * n] = self.wq @ p0 + far * (a_in - J[0] * b_in) - 1.0
         if not jac:
             return F, None
         # Reynolds rows: dR/dP tridiagonal, dR/dU with bands -2 .. +1 (second-order upwind), stored by offset
@@ -412,14 +414,14 @@ class LineContact:
         diag[0] = diag[-1] = 1.0
         Pb[0] += diag
         # the inlet row: P_0 - lam (A(U_0) - J_0 B(U_0)), J_0 the first face's flux (a function of P_0, P_1, U_0, U_1)
-        lam = self.lam
+        lam = far
         Pb[0][0] += lam * B_in * g[0]
         Pb[-1][1] = -lam * B_in * g[0]
         Ub[0][0] = -lam * (-2 * B_in - dJa[0] * B_in + 3 * J[0] * C_in)
         Ub[-1][1] = lam * B_in * dJb[0]
         load_P, load_U = self.wq.copy(), self.wq * f["dpc"]
-        load_P[0] += lam * b_in * g[0]
-        load_P[1] -= lam * b_in * g[0]
+        load_P[0] -= lam * b_in * g[0]
+        load_P[1] += lam * b_in * g[0]
         load_U[0] += lam * (-2 * b_in - dJa[0] * b_in + 3 * J[0] * c_in)
         load_U[1] -= lam * b_in * dJb[0]
         return F, _Jacobian(Pb, Ub, self._kK, f["dpc"], self.wq, load_P, load_U)
@@ -666,7 +668,19 @@ class LineContact:
             z = self._initial()
         # one BLAS thread: on shared 2-core machines two OpenBLAS threads made these 600^2 solves 3x slower
         with threadpool_limits(1):
-            z, it, res, hist = self._newton(z, tol=tol, warm=latest is not None)
+            if latest is None:
+                # a cold start first converges with the far inlet's pressure and load switched off (p = 0 at the
+                # inlet end), then continues with them: from the generic Hertz state the coupled inlet row stalled
+                # Newton at 10 m/s on 801 nodes (Fig. 1 cylinder, measured), the two passes converge
+                self._far = 0.0
+                try:
+                    z, it0, _, _ = self._newton(z, tol=tol)
+                finally:
+                    self._far = 1.0
+                z, it, res, hist = self._newton(z, tol=tol, warm=True)
+                it += it0
+            else:
+                z, it, res, hist = self._newton(z, tol=tol, warm=True)
         return self._result(v, z, it, res)
 
     def _from_result(self, r):
@@ -911,13 +925,17 @@ class LineContact:
         lower = dict(adhesive=-adhesive / self.w, couette=-couette / self.w,
                      poiseuille=lower_poiseuille / self.w, fluid_rolling=0.0, solid_rolling=0.0)
         mu = sum(parts.values())
-        fluid = float(self.wq @ P) + fields["inlet"]["load"] / self.w
+        # the far inlet's load exactly as the load row has it (scaled lam (a - J_0 b)), so that domain + far inlet = w
+        (_, (a_in, b_in, _)) = self._inlet_moments(U[0])
+        inlet_load = self._far * self.lam * (a_in - J[0] * b_in) * self.ps * self.ell
+        fluid = float(self.wq @ P) + inlet_load / self.w
         return LineContactResult(speed=v, mu=mu, parts=parts, h_min=float(u.min()),
                                  h_central=float(np.interp(0.0, x, u)), u0=float(U0 * self.delta),
                                  fluid_load_fraction=fluid, x=x, p_fluid=p, p_cont=pc, gap=u, balance=balance,
                                  iterations=it, residual=res,
                                  info=dict(ell=self.ell, criterion=getattr(self, "last_criterion", "residual"),
                                            mass_balance=mass, cavitation=self.cavitation, theta=theta,
+                                           inlet_load=float(inlet_load),
                                            reformations=reform, domain=(float(x[0]), float(x[-1])),
                                            tails={e: {k: t / self.w for k, t in d.items()} for e, d in tails.items()},
                                            tail_fields=fields),

@@ -133,7 +133,8 @@ def test_mixed_lubrication_with_a_numerical_factor_table():
     # asperities and fluid share the load (mixed regime), both non-negative, and they add up to w
     assert 0.5 < r.fluid_load_fraction < 1.0
     assert np.all(r.p_cont >= 0) and np.all(r.p_fluid >= 0)
-    assert np.trapezoid(r.p_fluid + r.p_cont, r.x) == pytest.approx(W, rel=1e-6)  # eq 2 (trapezoid = hat rule)
+    # eq 2 (trapezoid = hat rule), with the fully flooded far inlet's share of the load (x < -inlet l)
+    assert np.trapezoid(r.p_fluid + r.p_cont, r.x) + r.info["inlet_load"] == pytest.approx(W, rel=1e-6)
     # adhesive friction is tau1 int A/A0 dx / w exactly (midpoint rule of the solver)
     A = tab.interpolate(r.gap)["area_fraction"]
     assert r.parts["adhesive"] == pytest.approx(1e6 * np.sum(0.5 * (A[1:] + A[:-1]) * np.diff(r.x)) / W, rel=1e-6)
