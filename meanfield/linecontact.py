@@ -894,6 +894,10 @@ class LineContact:
         um, pm = 0.5 * (u[1:] + u[:-1]), 0.5 * (p[1:] + p[:-1])
         du, dp = np.diff(u), np.diff(p)
         theta, flux_out, reform = self._cavity_fraction(P, U, f, J, wet)
+        if reform and self.cavitation == "jfo":
+            warnings.warn(f"at {v:.4g} m/s a full film re-forms downstream of a cavity inside the domain: the pressure "
+                          "there is the Reynolds (Swift-Stieber) one, which JFO's streamer deficit would change "
+                          "(result.info['reformations'])", RuntimeWarning, stacklevel=3)
         fm = {k: 0.5 * (f[k][1:] + f[k][:-1]) for k in ("phif", "phifs", "phifp", "A")}
         thm = 0.5 * (theta[1:] + theta[:-1])
         with np.errstate(divide="ignore"):
