@@ -18,7 +18,13 @@ from a three-level fit with a free order -- which catches meshes that are not ye
 (measured: in the mixed regime the 101 -> 143 step converges at order ~1.3, and the two order-2 extrapolates
 below 143 nodes agreed with each other to 4e-5 while both were 3e-4 off).  These are estimates, not bounds;
 ``benchmarks/adaptive.py`` measures the achieved error against a reference 8x finer.
-A speed whose estimate meets ``tol`` is done; the others go on to the next mesh, and only they.  The friction
+Domain: the far fields beyond the mesh are added analytically (``LineContact._tails``), which leaves a domain
+error of higher order (measured on the smooth Fig. 1 cylinder, mesh-extrapolated: 4 -> 8 l inlet changes mu by
+6e-6 / 2.1e-4 at 1e-3 / 1 m/s, 8 -> 16 l by 1.3e-5 at 1 m/s).  It is estimated, not assumed: a speed whose mesh
+estimate meets ``tol`` is solved once more on the same number of nodes over a domain twice as long (inlet and
+outlet doubled, warm-started along the speeds), and ``|mu_2L - mu_L| / mu`` -- which also carries the coarser
+core mesh of the longer domain, so it errs on the large side -- is added to the estimate (``domain_error``).
+A speed whose total estimate meets ``tol`` is done; the others go on to the next mesh, and only they.  The friction
 parts are extrapolated alike (the extrapolation is linear, so they still add up to mu).  Quantities that are
 not smooth in the mesh (h_min: a minimum over nodes) and the profiles come from the finest solution of each
 speed.  A speed that would need more than ``max_nodes`` raises :class:`AccuracyNotReached`.
@@ -72,7 +78,8 @@ def adaptive_stribeck(speeds, *, tol, radius, load, E_r, eta, tau1=0.0, factors=
     max_nodes : the finest mesh the ladder may reach
 
     Returns the columns of :meth:`LineContact.stribeck`, with ``mu`` and its parts extrapolated, plus
-    ``nodes`` (finest mesh of each speed), ``mu_error`` (estimated relative error of ``mu``, <= tol),
+    ``nodes`` (finest mesh of each speed), ``mu_error`` (estimated total relative error of ``mu``, <= tol: the
+    mesh's plus ``domain_error``, the change of mu on a doubled domain),
     ``levels`` (meshes used per speed) and ``solves`` (line-contact solves, all meshes).  ``results`` holds
     each speed's finest :class:`LineContactResult` (its own ``mu`` is the unextrapolated one).
     """
@@ -90,7 +97,10 @@ def adaptive_stribeck(speeds, *, tol, radius, load, E_r, eta, tau1=0.0, factors=
     hist = [[] for _ in range(m)]  # per speed: (nodes, columns, result) of every level solved
     final = [None] * m             # per speed: (extrapolated columns, estimate, nodes, levels, result)
     est_last = np.full(m, np.inf)
+    dom_last = np.full(m, np.inf)
     solves = 0
+    # the doubled domain of the domain estimate (LineContact's defaults unless forced through ``options``)
+    wide = dict(kw, inlet=2 * options.get("inlet", 4.0), outlet=2 * options.get("outlet", 1.6))
     open_ = np.ones(m, bool)
     for n in ladder:
         if not open_.any() or n > max_nodes:
@@ -98,6 +108,7 @@ def adaptive_stribeck(speeds, *, tol, radius, load, E_r, eta, tau1=0.0, factors=
         idx = np.nonzero(open_)[0]
         curve = LineContact(nodes=n, **kw).stribeck(sp[idx], progress=progress)
         solves += idx.size
+        mesh_ok = []
         for j, k in enumerate(idx):
             hist[k].append((n, {c: float(curve[c][j]) for c in _EXTRAPOLATED}, curve["results"][j]))
             if len(hist[k]) < 2:
@@ -105,18 +116,28 @@ def adaptive_stribeck(speeds, *, tol, radius, load, E_r, eta, tau1=0.0, factors=
             R, est = _extrapolate(hist[k])
             est_last[k] = est
             if est <= tol:
-                final[k] = (R, est, n, len(hist[k]), hist[k][-1][2])
-                open_[k] = False
+                mesh_ok.append((j, k, R, est))
+        if mesh_ok:
+            sel = np.array([j for j, *_ in mesh_ok])
+            far = LineContact(nodes=n, **wide).stribeck(sp[idx[sel]], progress=progress)
+            solves += sel.size
+            for (j, k, R, est), mu_wide in zip(mesh_ok, far["mu"]):
+                dom_last[k] = abs(mu_wide - curve["mu"][j]) / max(abs(R["mu"]), 1e-300)
+                est_last[k] = est + dom_last[k]
+                if est_last[k] <= tol:
+                    final[k] = (R, est_last[k], n, len(hist[k]), hist[k][-1][2], dom_last[k])
+                    open_[k] = False
     missed = np.nonzero(open_)[0]
     for k in missed:  # as far as it went: the latest extrapolate and its estimate
         R = _extrapolate(hist[k])[0] if len(hist[k]) > 1 else hist[k][-1][1]
-        final[k] = (R, est_last[k], hist[k][-1][0], None, hist[k][-1][2])
+        final[k] = (R, est_last[k], hist[k][-1][0], None, hist[k][-1][2], dom_last[k])
     table = stribeck_table([f[4] for f in final], sp)
     for c in _EXTRAPOLATED:
         table[c] = np.array([f[0][c] for f in final])
     table["nodes"] = np.array([f[2] for f in final])
     table["levels"] = np.array([-1 if f[3] is None else f[3] for f in final])
     table["mu_error"] = np.array([f[1] for f in final], dtype=float)
+    table["domain_error"] = np.array([f[5] for f in final], dtype=float)
     table["solves"] = solves
     if missed.size:
         raise AccuracyNotReached(f"tol = {tol:g} in mu needs more than max_nodes = {max_nodes} nodes at "

@@ -835,6 +835,7 @@ class LineContact:
         dp/dx = 12 eta (C v/2 - q)/(u^3 phi_p); on the cylinder Poiseuille (phi_fp - 2) u p'/2 and macro-rolling
         -int p u' = -p(-L) u(-L) + int u p' (by parts, p u -> 0 at -inf); on the counter-surface -phi_fp u p'/2.
         On the parabola the three are 2, -6 and +12 eta v R / L: mu's 1/L convergence on a truncated domain.
+        Asperity contact is not extended (its load would be missing from eq 2); the domain must hold it.
         Outlet (x > L, cavitated, p = 0): the Couette stress of the fluid fraction (theta = q / C for "jfo", whose
         tail is O(L^-3); theta = 1 for "swift-stieber", 2 eta v R / L).  Returns the parts and, for independent
         checks (the energy balance), the tail fields in SI units."""
@@ -845,6 +846,16 @@ class LineContact:
             Uq = np.maximum(U0 + 0.5 * Xq ** 2 - self.kel * (Kq @ p0), 1e-12)
             fa = self._fac(Uq, deriv=False)
             ff = self._friction_factors(Uq)
+            # far out (u > 100 h_rms) the smooth limits: the factors differ from them by O(h_rms/u) (phi_f - 1 =
+            # 1e-4 at 100 h_rms on the Fig. 1 table), and a table's extrapolation to gaps of metres is not to be
+            # trusted (measured: a Persson table's area fraction rose to 1e-3 at u = 2000 h_rms, which gave the
+            # outlet tail a spurious 1e-3 of adhesive friction at 1e-3 m/s)
+            smooth = Uq * self.delta > 100 * self.hrms
+            if self.factors is not None and smooth.any():
+                for k, val in (("phip", 1.0 + self.phi_p_min), ("phis", 0.0)):
+                    fa[k] = np.where(smooth, val, fa[k])
+                for k, val in (("phif", 1.0), ("phifs", 0.0), ("phifp", 1.0), ("A", 0.0)):
+                    ff[k] = np.where(smooth, val, ff[k])
             C = Uq + self.S * fa["phis"]
             shear = ff["phif"] + ff["phifs"]
             if end == "inlet":
@@ -860,7 +871,11 @@ class LineContact:
                 couette=self.eta * v * self.ell / self.delta * float(wq @ (theta * shear / Uq)),
                 poiseuille=pd * float(UdP @ (0.5 * (ff["phifp"] - 2))),
                 fluid_rolling=pd * ((-P[0] * U[0] if end == "inlet" else 0.0) + float(UdP.sum())),
-                adhesive=self.tau1 * self.ell * float(wq @ ff["A"]),
+                # no asperity contact beyond the ends: the load and elasticity of the far fields are the fluid's,
+                # so contact area out there would come without its load (measured: a Persson table's contact
+                # reaching past the outlet at 1e-3 m/s gave 1e-3 of spurious adhesive friction); the domain holds
+                # the contact (doubling it changes mu by < 1e-5 in the boundary regime, README)
+                adhesive=0.0,
                 poiseuille_lower=-pd * float(UdP @ (0.5 * ff["phifp"])))
             fields[end] = dict(x=Xq * self.ell, weight=wq * self.ell, gap=Uq * self.delta, theta=theta,
                                dpdx=dPdX * self.ps / self.ell,

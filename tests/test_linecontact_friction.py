@@ -130,3 +130,19 @@ def test_energy_balance_power_equals_dissipation(cavitation):
     rb = bad._result(v, z, 0, 0.0)
     assert abs(_dissipation(rb, FIG1["eta"], v) / (rb.mu * FIG1["load"] * v) - 1) > 10 * abs(defect[-1])
     assert rb.balance < 1e-12  # while eq 31 still closes: it cannot tell
+
+
+def test_mu_moves_less_than_its_estimate_when_the_domain_is_doubled():
+    # issue 22: mu independent of the computational domain, within its reported (total) error estimate, at
+    # 1e-3, 1 and 10 m/s on the smooth Fig. 1 cylinder.  Without the far fields, doubling the default inlet moved
+    # mu by 3-10 % at 1-10 m/s (issue's measurement); with them it moves by 3.3e-4 / 1.6e-4 / 1.0e-4 against
+    # estimates of 2.4e-3 / 7.2e-4 / 2.5e-3 (measured, tol 3e-3: a cheap run; the estimate includes the domain
+    # term, adaptive_stribeck's domain_error)
+    from meanfield.adaptive import adaptive_stribeck
+
+    sp = np.array([1e-3, 1.0, 10.0])
+    a = adaptive_stribeck(sp, tol=3e-3, **FIG1)
+    b = adaptive_stribeck(sp, tol=3e-3, inlet=8.0, outlet=3.2, **FIG1)
+    moved = np.abs(b["mu"] / a["mu"] - 1)
+    assert np.all(moved <= a["mu_error"]), (moved, a["mu_error"])
+    assert np.all(a["domain_error"] > 0) and np.all(a["mu_error"] <= 3e-3)
