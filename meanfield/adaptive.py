@@ -80,7 +80,8 @@ def adaptive_stribeck(speeds, *, tol, radius, load, E_r, eta, tau1=0.0, factors=
     Returns the columns of :meth:`LineContact.stribeck`, with ``mu`` and its parts extrapolated, plus
     ``nodes`` (finest mesh of each speed), ``mu_error`` (estimated total relative error of ``mu``, <= tol: the
     mesh's plus ``domain_error``, the change of mu on a doubled domain),
-    ``levels`` (meshes used per speed) and ``solves`` (line-contact solves, all meshes).  ``results`` holds
+    ``levels`` (meshes used per speed) and ``solves`` (line-contact solves, all meshes and the doubled domains;
+    ``domain_solves`` of them on the doubled domains).  ``results`` holds
     each speed's finest :class:`LineContactResult` (its own ``mu`` is the unextrapolated one).
     """
     tol = V.real("tol", tol, lo=1e-5, hi=0.5)
@@ -98,7 +99,7 @@ def adaptive_stribeck(speeds, *, tol, radius, load, E_r, eta, tau1=0.0, factors=
     final = [None] * m             # per speed: (extrapolated columns, estimate, nodes, levels, result)
     est_last = np.full(m, np.inf)
     dom_last = np.full(m, np.inf)
-    solves = 0
+    solves = domain_solves = 0
     # the doubled domain of the domain estimate (LineContact's defaults unless forced through ``options``)
     wide = dict(kw, inlet=2 * options.get("inlet", 4.0), outlet=2 * options.get("outlet", 1.6))
     open_ = np.ones(m, bool)
@@ -121,6 +122,7 @@ def adaptive_stribeck(speeds, *, tol, radius, load, E_r, eta, tau1=0.0, factors=
             sel = np.array([j for j, *_ in mesh_ok])
             far = LineContact(nodes=n, **wide).stribeck(sp[idx[sel]], progress=progress)
             solves += sel.size
+            domain_solves += sel.size
             for (j, k, R, est), mu_wide in zip(mesh_ok, far["mu"]):
                 dom_last[k] = abs(mu_wide - curve["mu"][j]) / max(abs(R["mu"]), 1e-300)
                 est_last[k] = est + dom_last[k]
@@ -139,6 +141,7 @@ def adaptive_stribeck(speeds, *, tol, radius, load, E_r, eta, tau1=0.0, factors=
     table["mu_error"] = np.array([f[1] for f in final], dtype=float)
     table["domain_error"] = np.array([f[5] for f in final], dtype=float)
     table["solves"] = solves
+    table["domain_solves"] = domain_solves
     if missed.size:
         raise AccuracyNotReached(f"tol = {tol:g} in mu needs more than max_nodes = {max_nodes} nodes at "
                                  f"{missed.size} speed(s)", residual=float(est_last[missed].max()),

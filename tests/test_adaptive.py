@@ -41,7 +41,9 @@ def test_only_the_speeds_that_need_it_are_refined(table):
     # measured: at 1e-4 the boundary regime is done on 143 nodes, 10 m/s needs 285 (error ~ 1e-2 x (101/n)^2)
     c = adaptive_stribeck(SPEEDS, tol=1e-4, factors=table, **CASE)
     assert c["nodes"][0] < c["nodes"][-1]
-    assert c["solves"] < 3 * SPEEDS.size + 2 * SPEEDS.size  # not every speed went up the whole ladder
+    # not every speed went up the whole ladder (mesh solves; the domain estimate adds one solve per speed and level
+    # at which the mesh estimate had met tol)
+    assert c["solves"] - c["domain_solves"] < 3 * SPEEDS.size + 2 * SPEEDS.size, (c["solves"], c["domain_solves"])
 
 
 def test_unreachable_accuracy_raises_with_the_estimates(table):
