@@ -2,7 +2,11 @@
 
 Two scenes: the paper's Sec. 2.5 cylinder with smooth surfaces (soft EHL), and the same cylinder on
 Persson factors of the reference spectrum (mixed lubrication; the factors are built once, outside the
-timing).  Error reference: a 4x refined mesh on every 10th speed, in the same run.  Target (issue 6):
+timing).  Error reference (issue 22): every 10th speed on a domain 4x longer (inlet 16 l, outlet 6.4 l) with a mesh
+4x finer in the contact (``_nodes_like``), in the same run, so that the error reported is the total one: mesh,
+domain and far-field tails.  The cost of the far fields is reported as the time of the same curve with them
+switched off (``LineContact._far = 0``, p = 0 at the inlet end and no far-inlet load; the friction tails are
+quadratures of 2 x 32 points, not separable).  Target (issue 6):
 <= 5 s on one core for the whole curve at <= 1e-3 error in mu.  The last column is the run time over a floor
 measured in the same run: the same number of Newton iterations, each with one dense LU of the full
 (2n+1)^2 matrix (what a plain dense Newton pays for the linear algebra alone).
@@ -19,6 +23,21 @@ from meanfield.linecontact import LineContact
 from ._record import save
 
 CASE = dict(radius=2.5e-3, load=100.0, E_r=6.67e6, eta=0.1)
+WIDE = dict(inlet=16.0, outlet=6.4)  # 4x the default domain (4 l, 1.6 l)
+
+
+def _nodes_like(n, kw, refine=4, speed=1e-2):
+    """Nodes of a WIDE-domain mesh whose spacing in the contact (|x| < l) is ``refine`` x finer than n nodes' on the
+    default domain (the meshes equidistribute one density, so the count scales with the core's share)."""
+    def core(lc):
+        lc._speed = speed
+        lc._setup(speed)
+        return int(np.sum(np.abs(lc.X) < 1.0))
+
+    base = core(LineContact(**CASE, **kw, nodes=n))
+    probe = 1001
+    wide = core(LineContact(**CASE, **kw, nodes=probe, **WIDE))
+    return int(round(refine * base * probe / wide))
 
 
 def _rough_factors():
@@ -59,28 +78,39 @@ def run(nodes=(151, 201, 301)):
             t = time.perf_counter()
             tab = lc.stribeck(speeds)
             dt = time.perf_counter() - t
-            nref = 4 * n - 3
+            nref = _nodes_like(n, kw)
             if nref not in refs:
-                refs[nref] = LineContact(**CASE, **kw, nodes=nref).stribeck(sub)["mu"]
+                refs[nref] = LineContact(**CASE, **kw, nodes=nref, **WIDE).stribeck(sub)["mu"]
             err = float(np.max(np.abs(tab["mu"][::10] / refs[nref] - 1)))
             its = int(tab["iterations"].sum())
             floor = its * _lu_floor(n)  # the same iterations, each with one full dense LU and nothing else
-            rows.append(dict(scene=scene, nodes=n, seconds=dt, iterations=its, mu_rel_err=err, ref_nodes=nref,
+            bare = LineContact(**CASE, **kw, nodes=n)
+            bare._far = 0.0  # no far-inlet pressure and load: what the far fields cost in Newton
+            bare.solve(1e-3)
+            t = time.perf_counter()
+            bare.stribeck(speeds)
+            dt_bare = time.perf_counter() - t
+            print(f"       far fields: {dt:.2f} s with, {dt_bare:.2f} s without (same run)", flush=True)
+            rows.append(dict(scene=scene, nodes=n, seconds=dt, seconds_without_far_fields=dt_bare, iterations=its,
+                             mu_rel_err=err, ref_nodes=f"{nref} on a 4x domain",
                              balance_max=float(tab["balance"].max()), dense_lu_floor_seconds=floor,
                              mass_balance_max=float(tab["mass_balance"].max())))
             print(f"{scene:>6} {n:6d} {dt:15.2f} {its:10d} {err:20.2e} {nref:9d} {dt / floor:16.2f}", flush=True)
         # the same curve to a requested 1e-3 in mu with per-speed mesh ladders (meanfield.adaptive); its error is
-        # far below a fixed mesh's, so the reference is the Richardson extrapolate of 401 and 801 nodes
+        # far below a fixed mesh's, so the reference is the Richardson extrapolate of two meshes on the 4x domain
+        # as fine in the contact as 401 and 801 nodes on the default one
         t = time.perf_counter()
         c = adaptive_stribeck(speeds, tol=1e-3, **CASE, **kw)
         dt = time.perf_counter() - t
-        ref = richardson(*(LineContact(**CASE, **kw, nodes=m).stribeck(sub)["mu"] for m in (401, 801)), 401, 801)
+        m1, m2 = _nodes_like(401, kw, refine=1), _nodes_like(401, kw, refine=2)
+        ref = richardson(*(LineContact(**CASE, **kw, nodes=m, **WIDE).stribeck(sub)["mu"] for m in (m1, m2)), m1, m2)
         err = float(np.max(np.abs(c["mu"][::10] / ref - 1)))
         rows.append(dict(scene=scene, nodes=f"adaptive {c['nodes'].min()}..{c['nodes'].max()}", seconds=dt,
-                         iterations=int(c["iterations"].sum()), mu_rel_err=err, ref_nodes="R(401, 801)",
+                         iterations=int(c["iterations"].sum()), mu_rel_err=err, ref_nodes=f"R({m1}, {m2}), 4x domain",
                          requested=1e-3, estimate_max=float(c["mu_error"].max()), solves=int(c["solves"])))
         print(f"{scene:>6} adaptive tol 1e-3 ({c['nodes'].min()}..{c['nodes'].max()} nodes): {dt:.2f} s, "
-              f"max err {err:.2e} (estimate {c['mu_error'].max():.2e}) against R(401, 801)", flush=True)
+              f"max err {err:.2e} (estimate {c['mu_error'].max():.2e}, domain part {c['domain_error'].max():.2e}) "
+              f"against R({m1}, {m2}) on the 4x domain", flush=True)
     rows += continuation_sweep(scenes["rough"])
     print(f"-> {save('linecontact', rows)}")
     return rows
@@ -107,6 +137,31 @@ def continuation_sweep(kw, counts=(11, 21, 41, 101), nodes=201):
         print(f"  {m:4d} speeds (step x{sp[1] / sp[0]:.2f}): {dt:6.2f} s, {dt / m * 1e3:6.1f} ms/speed, "
               f"{tab['iterations'].mean():5.1f} Newton its/speed, path dependence {dev:.1e}", flush=True)
     return out
+
+
+def cavitation(nodes=201, speeds=(1e-6, 1e-4, 1e-2, 0.1, 1.0, 10.0)):
+    """mu over a Stribeck curve with the two cavitation models (the same pressure field; they differ in what
+    shears in the cavity): the smooth and the rough (Persson factors) scene of ``run``, and the rigid cylinder's
+    closed form (meanfield.ehl.martin_friction).  ``python -c "from benchmarks.linecontact import cavitation;
+    cavitation()"``."""
+    from meanfield.ehl import martin_friction
+
+    sp = np.asarray(speeds, dtype=float)
+    scenes = dict(smooth=dict(factors=None), rough=dict(factors=_rough_factors(), tau1=1e6))
+    rows = []
+    print(f"{'scene':>6} {'speed':>8} {'mu jfo':>10} {'mu SS':>10} {'SS/jfo-1':>9}")
+    for scene, kw in scenes.items():
+        mu = {cav: LineContact(**CASE, **kw, nodes=nodes, cavitation=cav).stribeck(sp)["mu"]
+              for cav in ("jfo", "swift-stieber")}
+        for k, v in enumerate(sp):
+            rows.append(dict(scene=scene, speed=v, mu_jfo=mu["jfo"][k], mu_ss=mu["swift-stieber"][k]))
+            print(f"{scene:>6} {v:8.0e} {mu['jfo'][k]:10.5f} {mu['swift-stieber'][k]:10.5f} "
+                  f"{mu['swift-stieber'][k] / mu['jfo'][k] - 1:+9.4f}", flush=True)
+    m = {c: martin_friction(load=CASE["load"], radius=CASE["radius"], eta=CASE["eta"], speed=1.0, cavitation=c)["mu"]
+         for c in ("jfo", "swift-stieber", "none")}
+    print(f"rigid cylinder (closed form, 1 m/s): jfo {m['jfo']:.5f}, swift-stieber {m['swift-stieber']:.5f}, "
+          f"no cavity shear {m['none']:.5f}")
+    return rows
 
 
 if __name__ == "__main__":

@@ -7,7 +7,12 @@ Unknowns on a non-uniform node set: fluid pressure p(x), mean separation u(x) an
 * load (eq 2):     int p0 dx = w
 * Reynolds (eq 7): d/dx [ u^3 phi_p/(12 eta) dp/dx - u v/2 - s h_rms phi_s v/2 ] = 0,  s = +1 case A, -1 case B
 * cavitation:      p >= 0, Reynolds residual >= 0, complementary (Reynolds / Christopherson condition),
-                   imposed by the Fischer-Burmeister function so that Newton sees one smooth system.
+                   imposed by the Fischer-Burmeister function so that Newton sees one smooth system; in the
+                   cavity only the streamers' fluid fraction shears (cavitation="jfo", default) or the full gap
+                   ("swift-stieber")
+* far fields:      fully flooded; beyond the mesh the gap is extended exactly (parabola + elastic deflection of
+                   the solved pressure), the inlet end carries the far field's pressure and load, and the far
+                   fields' friction is added by quadrature, so mu does not depend on the domain (issue 22)
 
 Discretisation: pressure piecewise linear on the nodes (exact log-kernel integrals), finite-volume
 Reynolds with arithmetic-mean face conductance and second-order upwind Couette flux (stable at every
