@@ -813,7 +813,11 @@ class LineContact:
         deficit; 0 on every smooth and rough contact measured, README).  "swift-stieber": theta = 1."""
         n = self.n
         cav = np.zeros(n, bool)
-        cav[1:-1] = ~wet
+        # a cavity creates flux (the Reynolds residual's active side): beyond 1e-6 of the throughput, 100x the
+        # Newton tolerance on flux defects, so that round-off at the fully flooded inlet of a slow contact (P and
+        # its residual both ~0 there) is not taken for a cavity (measured: E_r = 1 MPa, 1 mPa s, 1e-7 m/s)
+        created = np.diff(J) > 1e-6 * np.abs(J).max()
+        cav[1:-1] = ~wet & created
         cav[-1] = cav[-2]
         starts = np.nonzero(cav[1:] & ~cav[:-1])[0] + 1
         ends = np.nonzero(~cav[1:] & cav[:-1])[0] + 1  # first full node after a cavity

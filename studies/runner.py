@@ -386,6 +386,9 @@ def execute(payload: dict, path: str, needs: dict | None = None) -> str:
                 for k, unit in (("x", "m"), ("p_fluid", "Pa"), ("p_cont", "Pa"), ("gap", "m")):
                     d = gp.create_dataset(k, data=np.array([getattr(r, k) for r in curve["results"]]))
                     d.attrs["units"] = unit
+                # the fully flooded far inlet's share of the load, beyond x[0] (the profiles integrate to w minus it)
+                d = gp.create_dataset("inlet_load", data=np.array([r.info["inlet_load"] for r in curve["results"]]))
+                d.attrs["units"] = "N/m"
         f.attrs["seconds"] = time.perf_counter() - t0
     return str(path)
 

@@ -329,8 +329,9 @@ def test_profiles_output_and_case_consistency(tmp_path):
     with h5py.File(store) as f:
         g = f["iso/stribeck/profiles"]
         assert g["p_fluid"].shape == g["x"].shape == (2, 201) and g["gap"].attrs["units"] == "m"
-        # the profile integrates to the load per unit length (trapezoid = the solver's hat-function rule)
-        w = np.trapezoid(g["p_fluid"][0] + g["p_cont"][0], g["x"][0])
+        # the profile integrates to the load per unit length (trapezoid = the solver's hat-function rule), with
+        # the fully flooded far inlet's share beyond the mesh (issue 22: 0.35 % here)
+        w = np.trapezoid(g["p_fluid"][0] + g["p_cont"][0], g["x"][0]) + g["inlet_load"][0]
         assert w == pytest.approx(100.0, rel=1e-6)
     from studies.plots import plot
 
