@@ -39,13 +39,13 @@ def test_rigid_isoviscous_limit_is_martin():
         r = lc.solve(0.1)
         err.append(r.h_min / martin - 1)
         assert r.balance < 1e-8  # eq 31, closed by construction of the discrete product rule
-    # measured -1.80 % / -0.60 % / -0.29 %: observed order 1.97 (second-order upwind Couette flux); the
-    # Richardson limit -0.19 % is Martin's flooded-inlet constant less the starvation of a 24 l inlet
-    # (a 6 l inlet starves the film by ~3 %)
+    # measured -1.31 % / -0.34 % / -0.081 %: observed order 1.90 (second-order upwind Couette flux); the
+    # Richardson limit +1.4e-4 (it was -0.19 %, the starvation of a 24 l inlet with p = 0 there, before the far
+    # inlet's pressure and load were added: issue 22); 1e-3 allows for the extrapolation of three meshes
     order = math.log2((err[0] - err[1]) / (err[1] - err[2]))
     assert 1.7 < order < 2.3
     limit = err[2] + (err[2] - err[1]) / (2 ** order - 1)
-    assert abs(limit) < 5e-3
+    assert abs(limit) < 1e-3
 
 
 def test_low_speed_soft_contact_is_hertz():
