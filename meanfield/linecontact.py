@@ -673,17 +673,19 @@ class LineContact:
             z = self._initial()
         # one BLAS thread: on shared 2-core machines two OpenBLAS threads made these 600^2 solves 3x slower
         with threadpool_limits(1):
-            if latest is None:
+            if latest is None and self._far > 0:
                 # a cold start first converges with the far inlet's pressure and load switched off (p = 0 at the
                 # inlet end), then continues with them: from the generic Hertz state the coupled inlet row stalled
                 # Newton at 10 m/s on 801 nodes (Fig. 1 cylinder, measured), the two passes converge
-                self._far = 0.0
+                far, self._far = self._far, 0.0
                 try:
                     z, it0, _, _ = self._newton(z, tol=tol)
                 finally:
-                    self._far = 1.0
+                    self._far = far
                 z, it, res, hist = self._newton(z, tol=tol, warm=True)
                 it += it0
+            elif latest is None:
+                z, it, res, hist = self._newton(z, tol=tol)
             else:
                 z, it, res, hist = self._newton(z, tol=tol, warm=True)
         return self._result(v, z, it, res)
