@@ -39,13 +39,13 @@ def test_rigid_isoviscous_limit_is_martin():
         r = lc.solve(0.1)
         err.append(r.h_min / martin - 1)
         assert r.balance < 1e-8  # eq 31, closed by construction of the discrete product rule
-    # measured -1.80 % / -0.60 % / -0.29 %: observed order 1.97 (second-order upwind Couette flux); the
-    # Richardson limit -0.19 % is Martin's flooded-inlet constant less the starvation of a 24 l inlet
-    # (a 6 l inlet starves the film by ~3 %)
+    # measured -1.31 % / -0.34 % / -0.081 %: observed order 1.90 (second-order upwind Couette flux); the
+    # Richardson limit +1.4e-4 (it was -0.19 %, the starvation of a 24 l inlet with p = 0 there, before the far
+    # inlet's pressure and load were added: issue 22); 1e-3 allows for the extrapolation of three meshes
     order = math.log2((err[0] - err[1]) / (err[1] - err[2]))
     assert 1.7 < order < 2.3
     limit = err[2] + (err[2] - err[1]) / (2 ** order - 1)
-    assert abs(limit) < 5e-3
+    assert abs(limit) < 1e-3
 
 
 def test_low_speed_soft_contact_is_hertz():
@@ -133,7 +133,8 @@ def test_mixed_lubrication_with_a_numerical_factor_table():
     # asperities and fluid share the load (mixed regime), both non-negative, and they add up to w
     assert 0.5 < r.fluid_load_fraction < 1.0
     assert np.all(r.p_cont >= 0) and np.all(r.p_fluid >= 0)
-    assert np.trapezoid(r.p_fluid + r.p_cont, r.x) == pytest.approx(W, rel=1e-6)  # eq 2 (trapezoid = hat rule)
+    # eq 2 (trapezoid = hat rule), with the fully flooded far inlet's share of the load (x < -inlet l)
+    assert np.trapezoid(r.p_fluid + r.p_cont, r.x) + r.info["inlet_load"] == pytest.approx(W, rel=1e-6)
     # adhesive friction is tau1 int A/A0 dx / w exactly (midpoint rule of the solver)
     A = tab.interpolate(r.gap)["area_fraction"]
     assert r.parts["adhesive"] == pytest.approx(1e6 * np.sum(0.5 * (A[1:] + A[:-1]) * np.diff(r.x)) / W, rel=1e-6)
