@@ -11,8 +11,10 @@ Two settings change state the whole process shares, so a library call must not m
     factorisation and solve.  The cells' dense kernels are small supernodes, where extra BLAS threads cost more
     than they give, and a pool of worker processes each running a many-threaded BLAS oversubscribes the cores.
 
-Default: neither is touched, and a solve changes no process state.  The program that runs the solves opts in,
-either in the process::
+Default: the heap is not touched; the thread pools are limited to one thread inside each solve and restored when
+it returns (a context manager, so no state outlives the solve: on these 2-core machines two OpenBLAS threads made
+the sparse set-up 20x slower).  The program that runs the solves opts in to the heap setting or changes the
+thread limit (``blas_threads=0`` lifts it), either in the process::
 
     from homog import runtime
     runtime.configure(retain_freed_memory=True, blas_threads=1)
@@ -41,7 +43,7 @@ def configure(*, retain_freed_memory=None, blas_threads=None) -> dict:
     """Opt this process (and the processes it starts afterwards) in to the settings; ``None`` leaves one as it is.
 
     ``retain_freed_memory``: True or False (applied at once, :func:`homog.heap.retain_freed_memory`);
-    ``blas_threads``: an int >= 1, the thread limit inside each Reynolds cell, or 0 to lift the limit.
+    ``blas_threads``: an int >= 1, the thread limit inside each solve (default 1), or 0 to lift the limit.
     Returns :func:`settings`."""
     if retain_freed_memory is not None:
         if not isinstance(retain_freed_memory, bool):
@@ -50,16 +52,13 @@ def configure(*, retain_freed_memory=None, blas_threads=None) -> dict:
         heap.retain_freed_memory(retain_freed_memory)
     if blas_threads is not None:
         n = V.integer("blas_threads", blas_threads, lo=0)
-        if n:
-            os.environ[_THREADS] = str(n)
-        else:
-            os.environ.pop(_THREADS, None)
+        os.environ[_THREADS] = str(n)  # "0": no limit (an explicit choice; unset means the default, 1)
     return settings()
 
 
 def settings() -> dict:
     """What the process runs with: ``retain_freed_memory`` (True / False / None = not chosen) and
-    ``blas_threads`` (None = no limit)."""
+    ``blas_threads`` (1 unless chosen otherwise; None = no limit)."""
     r = os.environ.get(_RETAIN)
     t = os.environ.get(_THREADS)
     return dict(retain_freed_memory=None if r is None else r.strip() not in ("0", ""),
@@ -67,7 +66,9 @@ def settings() -> dict:
 
 
 def _threads(text):
-    if text is None or text.strip() in ("", "0"):
+    if text is None or text.strip() == "":
+        return 1  # the default: one thread inside a solve
+    if text.strip() == "0":
         return None
     try:
         n = int(text)
@@ -86,7 +87,7 @@ def prepare_heap() -> None:
 
 
 def blas_limit():
-    """A context manager for a cell's factorisation and solve: the opted-in thread limit, or nothing."""
+    """A context manager for a solve: the thread limit (default 1, restored on exit), or nothing if lifted."""
     n = settings()["blas_threads"]
     if n is None:
         return contextlib.nullcontext()

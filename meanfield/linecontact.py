@@ -31,8 +31,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.linalg as sla
-from threadpoolctl import threadpool_limits
 
+from homog import runtime
 from homog import validate as V
 from homog.errors import NoConvergence
 
@@ -672,7 +672,7 @@ class LineContact:
         else:
             z = self._initial()
         # one BLAS thread: on shared 2-core machines two OpenBLAS threads made these 600^2 solves 3x slower
-        with threadpool_limits(1):
+        with runtime.blas_limit():  # one thread inside the solve unless the program chose otherwise
             if latest is None and self._far > 0:
                 # a cold start first converges with the far inlet's pressure and load switched off (p = 0 at the
                 # inlet end), then continues with them: from the generic Hertz state the coupled inlet row stalled

@@ -45,7 +45,7 @@ def test_martin_closed_form_matches_an_independent_quadrature():
     assert abs(P(xc)) < 1e-12  # the Reynolds outlet condition p(xi_c) = 0
     load = integrate.quad(P, -np.inf, xc, epsabs=1e-13)[0]  # int Pi dxi (the load in units 12 eta v R / h0)
     assert load == pytest.approx(1 / (4 * Hc), rel=1e-9)
-    assert 12 * load * 2 == pytest.approx(4.895, abs=5e-4)  # THEORY.md: w h0 = 4.895 eta u_m R, u_m = v/2
+    assert 12 * load * 2 == pytest.approx(4.895, abs=5e-4)  # docs/theory.md, §Rigid isoviscous: w h0 = 4.895 eta u_m R, u_m = v/2
     unit = ETA * 1.0 * math.sqrt(2 * R / ref["h_min"]) / W
     couette = integrate.quad(lambda x: 1 / H(x), -np.inf, xc)[0] + integrate.quad(lambda x: Hc / H(x) ** 2, xc,
                                                                                    np.inf)[0]

@@ -55,19 +55,21 @@ def test_a_cell_solve_sets_the_heap_only_where_the_program_opted_in():
     assert out == {"after_plain_solve": None, "after_opted_in_solve": True}
 
 
-def test_blas_limit_is_a_no_op_unless_configured(clean_env):
+def test_blas_limit_pins_one_thread_inside_a_solve_and_restores_it(clean_env):
+    # DEVELOPERS.md: default to one thread and pin BLAS threads inside solvers; as a context manager the limit
+    # does not outlive the solve, so it is not a process-wide side effect (issue 24)
     from threadpoolctl import threadpool_info
 
-    assert runtime.settings() == {"retain_freed_memory": None, "blas_threads": None}
+    assert runtime.settings() == {"retain_freed_memory": None, "blas_threads": 1}
     before = [p["num_threads"] for p in threadpool_info()]
-    with runtime.blas_limit():
-        assert [p["num_threads"] for p in threadpool_info()] == before
-    assert runtime.configure(blas_threads=1)["blas_threads"] == 1
-    assert os.environ["HOMOG_BLAS_THREADS"] == "1"  # spawned workers inherit it
     with runtime.blas_limit():
         assert all(p["num_threads"] == 1 for p in threadpool_info())
     assert [p["num_threads"] for p in threadpool_info()] == before  # restored after the block
-    assert runtime.configure(blas_threads=0)["blas_threads"] is None
+    assert runtime.configure(blas_threads=2)["blas_threads"] == 2
+    assert os.environ["HOMOG_BLAS_THREADS"] == "2"  # spawned workers inherit it
+    assert runtime.configure(blas_threads=0)["blas_threads"] is None  # lifted: a no-op
+    with runtime.blas_limit():
+        assert [p["num_threads"] for p in threadpool_info()] == before
 
 
 def test_results_do_not_depend_on_the_settings(clean_env):
