@@ -113,12 +113,12 @@ def _anti(x, pc, kind):
 
 
 @numba.njit(cache=True)
-def _quadrature(g, u, ucs, uflow, xs, ws, out):
+def _quadrature(g, u, ucs, uflow, xs, ws, smooth_gap, smooth_ratio, out):
     """Sums over the dual cells for every cutoff ``ucs[k]``; ``out[k]`` = (<1/u>, rim, contact,
     <n n/u>_sub xx, yy, xy, <n n/u>_grid xx, yy, xy), the last three over the flow solve's fluid (u >= uflow).
 
-    A dual cell whose four corners are fluid, at least ``_SMOOTH_GAP`` x u_c and within a factor
-    ``_SMOOTH_RATIO`` of each other is integrated by the trapezoid rule (its 1/u is smooth there: the
+    A dual cell whose four corners are fluid, at least ``smooth_gap`` x u_c and within a factor
+    ``smooth_ratio`` of each other is integrated by the trapezoid rule (its 1/u is smooth there: the
     two rules differ at second order in the cell size); every other one by the exact-in-x / Gauss-in-y rule.
     """
     nx, ny = g.shape
@@ -144,10 +144,10 @@ def _quadrature(g, u, ucs, uflow, xs, ws, out):
             for uu in (u00, u10, u01, u11):
                 if uu >= uflow and uu > 0.0:
                     trap += 0.25 / uu
-            smooth = umax <= _SMOOTH_RATIO * umin
+            smooth = umax <= smooth_ratio * umin
             for k in range(K):
                 uc = ucs[k]
-                if smooth and umin >= _SMOOTH_GAP * uc:
+                if smooth and umin >= smooth_gap * uc:
                     inv = 0.25 * (1.0 / u00 + 1.0 / u10 + 1.0 / u01 + 1.0 / u11)
                     rim = 0.0
                     con = 0.0
@@ -220,7 +220,7 @@ def level_function(gap) -> np.ndarray:
     return g
 
 
-def rim_quadrature(gap, *, gap_cutoff, flow_cutoff=None, points=_GAUSS_POINTS):
+def rim_quadrature(gap, *, gap_cutoff, flow_cutoff=None, points=_GAUSS_POINTS, shortcut=True):
     """Sub-cell quadrature of a cell-centred periodic gap field (m; 0 on contact cells).
 
     gap_cutoff : float or 1-D sequence, m   u_c: gaps below it count as contact (the regularisation of the
@@ -229,6 +229,9 @@ def rim_quadrature(gap, *, gap_cutoff, flow_cutoff=None, points=_GAUSS_POINTS):
     flow_cutoff : float, m    the cells the grid's flow solve treats as fluid (u >= flow_cutoff; default the
                               (smallest) gap_cutoff), for ``blocked_correction``
     points : int              Gauss-Legendre points across each dual cell
+    shortcut : bool           the trapezoid rule on smooth dual cells (above 8 u_c, corners within 1.5x); False
+                              integrates every dual cell sub-cell (measured: phi_f within 8e-4 of it at 1024^2,
+                              tests/test_rim.py)
     """
     u = V.finite_array("gap", gap, ndim=2)
     if u.min() < 0:
@@ -247,7 +250,8 @@ def rim_quadrature(gap, *, gap_cutoff, flow_cutoff=None, points=_GAUSS_POINTS):
     _level(u, g)
     out = np.zeros((len(ucs), 9))
     # uc = 0 without contact: every g > 0 and the kernel is plain 1/u (the floor only guards the power)
-    _quadrature(g, u, np.maximum(np.array(ucs, float), 1e-300), uflow, 0.5 * (x + 1.0), 0.5 * w, out)
+    sg, sr = (_SMOOTH_GAP, _SMOOTH_RATIO) if shortcut else (np.inf, 1.0)
+    _quadrature(g, u, np.maximum(np.array(ucs, float), 1e-300), uflow, 0.5 * (x + 1.0), 0.5 * w, sg, sr, out)
     res = []
     for uc, o in zip(ucs, out):
         nsub = np.array([[o[3], o[5]], [o[5], o[4]]])

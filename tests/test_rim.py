@@ -150,5 +150,9 @@ def test_numerical_parameters_move_neither_side_beyond_its_stated_error():
     f16 = rim_quadrature(r.gap, gap_cutoff=uc, points=16).inverse_gap
     f64 = rim_quadrature(r.gap, gap_cutoff=uc, points=64).inverse_gap
     assert f16 == pytest.approx(f64, rel=1e-3)
+    # the trapezoid shortcut on smooth dual cells against the sub-cell rule everywhere: measured 8e-4 at 1024^2,
+    # below the grid's own 512^2 -> 1024^2 change (3.8e-3); 2e-3 allowed
+    full = rim_quadrature(r.gap, gap_cutoff=uc, shortcut=False).inverse_gap
+    assert f16 == pytest.approx(full, rel=2e-3)
     f = cell_factors(r, hrms=band.hrms, gap_cutoff=uc, directions=("x",))
     assert f.gap_cutoff == uc and f.phi_f == pytest.approx(r.mean_gap * f16, rel=1e-12)
