@@ -322,6 +322,22 @@ class FactorTable:
                 out["d_" + name] = np.where(clipped, 0.0, d)
         return out
 
+    def contact_fraction(self, u):
+        """The real contact area fraction (u = 0, without the rim) at mean gaps ``u`` (m): the cutoff grid's
+        ``contact_fraction`` row values (the rim quadrature's contact of numerical cells; A1/A0 of Persson theory)
+        interpolated as the area column is, else the grid's area at u_c -> 0 (its u_c^(2/3) law from the two
+        smallest cutoffs).  A ValueError without a cutoff grid."""
+        u = np.asarray(u, dtype=float)
+        stored = np.asarray(self.cutoffs.get("contact_fraction", ()), dtype=float) if self.cutoffs else np.array([])
+        if stored.shape == self.mean_gap.shape and np.all(np.isfinite(stored)):
+            t = self.__dict__.get("_contact_table")
+            if t is None:
+                t = FactorTable(mean_gap=self.mean_gap, hrms=self.hrms, D=self.D, case=self.case,
+                                columns={**self.columns, "area_fraction": stored}, errors=self.errors)
+                object.__setattr__(self, "_contact_table", t)
+            return t.interpolate(u, names=("area_fraction",))["area_fraction"]
+        return self._at_cutoff(u, ("area_fraction",), False, 1e-30)["area_fraction"]
+
     def _cutoff_tables(self):
         """One table per grid cutoff, the cutoff columns replaced by that cutoff's (built once)."""
         cached = self.__dict__.get("_ctables")
@@ -421,7 +437,8 @@ class FactorTable:
         if self.cutoffs:
             g = group.create_group("cutoffs")
             g.attrs["description"] = ("phi_f, phi_fs, area_fraction (rows x cutoffs) at the gap cutoffs "
-                                      "gap_cutoff (m); <name>_err their standard errors")
+                                      "gap_cutoff (m); <name>_err their standard errors; contact_fraction (rows): "
+                                      "the real contact area, u = 0")
             for k, v in self.cutoffs.items():
                 d = g.create_dataset(k, data=v)
                 d.attrs["units"] = "m" if k == "gap_cutoff" else "1"
@@ -495,7 +512,8 @@ def _row(f, p_cont):
                 phi_fp=f.phi_fp, phi_p_xx=f.phi_p[0, 0], phi_p_yy=f.phi_p[1, 1],
                 phi_p_xy=(0.5 * (f.phi_p[0, 1] + f.phi_p[1, 0]) if np.isfinite(f.phi_p[0, 1]) else f.phi_p[1, 0]),
                 perc_x=float(f.percolates[0]),
-                perc_y=float(f.percolates[1]), mean_gap=f.mean_gap, cutoff_factors=f.cutoff_factors)
+                perc_y=float(f.percolates[1]), mean_gap=f.mean_gap, cutoff_factors=f.cutoff_factors,
+                contact_fraction=f.contact_fraction)
 
 
 def factor_table(psd: SelfAffinePSD, *, E_r=None, pressures=None, separations=None, shape=None, size=None,
@@ -716,6 +734,7 @@ def _surface_table(s, xs, *, E_r, rigid, case, gap_cutoff, contact_tol, directio
             if progress is not None:
                 progress(i)
     cf = [row.pop("cutoff_factors") for row in rows]
+    contact = np.array([row.pop("contact_fraction") for row in rows], dtype=float)
     cols = {key: np.array([row[key] for row in rows]) for key in rows[0]}
     mean_gap = cols.pop("mean_gap")
     if tuple(directions) == ("x",):
@@ -726,6 +745,7 @@ def _surface_table(s, xs, *, E_r, rigid, case, gap_cutoff, contact_tol, directio
         for k in CUTOFF_NAMES:
             cutoffs[k] = np.array([c[k] for c in cf])
             cutoffs[k + "_err"] = np.zeros_like(cutoffs[k])
+        cutoffs["contact_fraction"] = contact  # u = 0 (the rim quadrature's reconstructed edge), per row
     return FactorTable(mean_gap=mean_gap, hrms=s.hrms(), columns=cols,
                        errors={key: np.zeros_like(mean_gap) for key in cols}, D=s.D(), case=case, cutoffs=cutoffs)
 
@@ -795,6 +815,8 @@ def combine_realizations(tables, *, params=None) -> FactorTable:
             a = np.array([t.cutoffs[k] for t in tables])
             cutoffs[k] = a.mean(axis=0)
             cutoffs[k + "_err"] = a.std(axis=0, ddof=1) / math.sqrt(R) if R > 1 else np.zeros(a.shape[1:])
+        if all("contact_fraction" in t.cutoffs for t in tables):
+            cutoffs["contact_fraction"] = np.mean([t.cutoffs["contact_fraction"] for t in tables], axis=0)
     return FactorTable(mean_gap=gaps.mean(axis=0), hrms=float(np.mean([t.hrms for t in tables])), columns=cols,
                        errors=errs, D=float(np.mean([t.D for t in tables])), case=tables[0].case,
                        params=dict(tables[0].params) if params is None else params, cutoffs=cutoffs)

@@ -376,6 +376,7 @@ class PerssonFactors:
             uperc = self.percolation_gap if shear == "paper" else float("nan")
             cutoffs = dict(gap_cutoff=grid, **self.cutoff_factors(f, grid, shear=shear, percolation_gap=uperc))
             cutoffs["phi_fs"] = sign * cutoffs["phi_fs"]
+            cutoffs["contact_fraction"] = np.asarray(f["area_fraction"], float).copy()  # A1/A0: u = 0
             for k in ("phi_f", "phi_fs", "area_fraction"):
                 cutoffs[k + "_err"] = np.zeros_like(cutoffs[k])
         params = dict(kind="persson", psd=self.psd.parameters(), E_r=self.contact.E_r,

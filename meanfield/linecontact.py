@@ -55,8 +55,8 @@ from .elastic1d import ElasticLine
 from .linefriction import far_field_tails, friction_split
 from .linemesh import LineMesh, equidistributed_nodes
 from .profile import Cylinder
-from .reynolds1d import (LocalFactors, Scales, cavity_fraction, elrod_adams_bands, film_flux, film_front_fractions,
-                         inlet_moments, reynolds_bands, split_elrod_adams)
+from .reynolds1d import (GAP_FLOOR, LocalFactors, Scales, cavity_fraction, elrod_adams_bands, film_flux,
+                         film_front_fractions, inlet_moments, reynolds_bands, split_elrod_adams)
 from .stribeck import StribeckCurve, curve_from_results, stribeck
 
 __all__ = ["LineContact", "LineContactResult", "LineProblem", "SealedTransition", "hertz_line", "stribeck_table"]
@@ -330,6 +330,7 @@ class LineProblem:
         U, U0 = z[n:2 * n], z[2 * n]
         P, th_ea = self.pressure_and_fraction(z)
         f = self.factors.flow(U, sc) | self.factors.friction(U, sc, gap_cutoff=self.rim_cutoff)
+        f["A"], f["phif"] = m.rim_friction(np.maximum(U, GAP_FLOOR) * sc.delta, self.rim_cutoff, f["A"], f["phif"])
         # mass conservation: where the film is pressurized, the Reynolds flux balance of each control
         # volume relative to the throughput (cavitated nodes carry a flux defect by design; with Elrod-Adams
         # every control volume conserves mass, cavities included)
@@ -399,6 +400,7 @@ class LineProblem:
                                            tail_fields=fields,
                                            table_range=self.factors.range_report(u, gap_cutoff=self.rim_cutoff),
                                            flooded=self.supply_flux is None, rim_cutoff=self.rim_cutoff,
+                                           regularisation=m.regularisation_name,
                                            **({"elrod_unknown": z[:n].copy()} if self.elrod else {})),
                                  parts_lower=lower)
 
@@ -437,12 +439,21 @@ class LineContact:
     False imposes p = 0 at the inlet end and drops the far inlet's load, what a truncated-domain solver does:
     for benchmarks and tests of the domain dependence; the friction tails are added either way).
     regularisation : where the rim of the real contact ends, the physical bound of the wall shear stress
-    (docs/theory.md, §Regularisation of the rim): "table" (default: the factor table's own gap cutoff, the
-    paper's convention of a boundary film of fixed thickness), "shear-continuity" (u_tau = eta v / tau1: the rim
-    ends where the Newtonian stress reaches tau1; speed-dependent, needs tau1 > 0; never below ``boundary_film``,
-    default 1 nm, a few molecular layers, where continuum shear stops meaning anything), or a boundary-film
-    thickness u_b in m.  The cutoff used is ``result.info["rim_cutoff"]``; where it lies below the table's cutoff
-    grid the factors are the grid's power-law extrapolation (``info["table_range"]["rim_cutoff_ratio"]`` < 1).  The last two evaluate phi_f, phi_fs and the area fraction on the table's cutoff grid.
+    (docs/theory.md, §Regularisation of the rim).  None (default): "shear-continuity" wherever the factor source
+    has a cutoff grid, else the source's own cutoff (e.g. the minimal model).  "shear-continuity": the wall stress
+    is tau(u) = min(eta v / max(u, u_b), tau_L), contact (u = 0) at tau1: the Newtonian stress may not exceed what
+    the interface carries (tau_L = ``rim_stress``, default tau1; no bound where both are 0), and no film is thinner
+    than u_b = ``boundary_film`` (default 1 nm, a few molecular layers).  The rim ends at u_c = max(eta v /
+    tau_L, u_b) (20 nm at 0.1 Pa s, 1 m/s, 5 MPa), read per speed from the table's cutoff grid; below u_c the
+    film shears at eta v / u_c, part of the Couette friction, and only the real contact carries tau1
+    (:meth:`rim_friction`).  "table": the factor table's own gap cutoff (the paper's convention, a boundary film
+    of fixed thickness, 1e-3 h_rms by default; on a Persson table its area column is A1/A0 alone), kept to
+    reproduce the paper's figures.  A length u_b (m): a boundary film of that thickness that carries tau1, read
+    from the cutoff grid.  The rule used is ``result.info["regularisation"]``, the cutoff
+    ``result.info["rim_cutoff"]``; where it lies below the table's cutoff grid the factors are the grid's
+    power-law extrapolation (``info["table_range"]["rim_cutoff_ratio"]`` < 1).
+    rim_stress : tau_L (Pa, > 0), the bound of the film's wall stress; default tau1.
+    boundary_film : u_b (m), the thinnest film (default 1 nm): the fluid below it shears as a film of u_b.
     supply : None (fully flooded, default) or the oil layer (m) the sliding surface carries into the contact,
     a starved inlet; needs cavitation = "elrod-adams".
     fb_eps : final smoothing of the cavitation complementarity (> 0).  It leaves a flux defect that grows as
@@ -457,7 +468,7 @@ class LineContact:
 
     def __init__(self, *, radius=None, load, E_r, eta, tau1=0.0, factors=None, case="A", nodes=301,
                  inlet=4.0, outlet=1.6, phi_p_min=1e-6, fb_eps=1e-14, cavitation="jfo", profile=None,
-                 far_field=True, supply=None, regularisation="table", boundary_film=1e-9):
+                 far_field=True, supply=None, regularisation=None, rim_stress=None, boundary_film=1e-9):
         if profile is None:
             if radius is None:
                 raise ValueError("radius = None: give the cylinder's radius (m, > 0) or a profile")
@@ -492,18 +503,9 @@ class LineContact:
             raise ValueError(f"case = {self.case!r} but the factor table was made for case {factors.case!r}; "
                              "build the table with the same case")
         self.factors = factors
-        if isinstance(regularisation, str):
-            self.regularisation = V.choice("regularisation", regularisation, ("table", "shear-continuity"))
-        else:
-            self.regularisation = V.positive("regularisation", regularisation)  # a boundary-film thickness (m)
-        if self.regularisation != "table":
-            if factors is None or not getattr(factors, "cutoffs", None):
-                raise ValueError(f"regularisation = {regularisation!r} needs a factor table with a cutoff grid "
-                                 "(homog.factor_table / meanfield.persson_table store one by default)")
-            if self.regularisation == "shear-continuity" and self.tau1 <= 0:
-                raise ValueError(f"regularisation = 'shear-continuity' needs tau1 > 0 (Pa), got tau1 = {self.tau1!r}: "
-                                 "the rim ends where eta v / u reaches tau1")
         self.boundary_film = V.positive("boundary_film", boundary_film)
+        self.rim_stress = None if rim_stress is None else V.positive("rim_stress", rim_stress)
+        self.regularisation = self._regularisation(regularisation)
         self.phi_p_min = V.real("phi_p_min", phi_p_min, lo=0.0, hi=1.0, lo_open=True)
         self.fb_eps = V.real("fb_eps", fb_eps, lo=0.0, hi=1e-3, lo_open=True)
         self.local_factors = LocalFactors(factors, phi_p_min=self.phi_p_min)
@@ -518,19 +520,61 @@ class LineContact:
         self._meshes: dict = {}
         self._kernels: dict = {}
 
+    def _regularisation(self, choice):
+        """The rim's rule, resolved: "table", "shear-continuity" or a boundary-film thickness (m)."""
+        has_grid = self.factors is not None and bool(getattr(self.factors, "cutoffs", None))
+        if choice is None:  # the physical default, where the source can serve it
+            return "shear-continuity" if has_grid else "table"
+        if isinstance(choice, str):
+            choice = V.choice("regularisation", choice, ("table", "shear-continuity"))
+        else:
+            choice = V.positive("regularisation", choice)  # a boundary-film thickness (m)
+        if choice != "table" and self.factors is not None and not has_grid:
+            raise ValueError(f"regularisation = {choice!r} needs a factor table with a cutoff grid "
+                             "(homog.factor_table / meanfield.persson_table store one by default); "
+                             "regularisation='table' reads the source's own cutoff")
+        return choice
+
+    @property
+    def regularisation_name(self):
+        """"table", "shear-continuity" or "boundary-film" (result.info["regularisation"])."""
+        return self.regularisation if isinstance(self.regularisation, str) else "boundary-film"
+
+    @property
+    def wall_stress_bound(self):
+        """tau_L (Pa): ``rim_stress``, else tau1; None where both are 0 (no bound: the floor alone)."""
+        bound = self.tau1 if self.rim_stress is None else self.rim_stress
+        return bound if bound > 0 else None
+
     def rim_cutoff(self, speed):
-        """Where the rim of the real contact ends at ``speed`` (m), the gap below which the interface carries tau1
-        (docs/theory.md, §Regularisation of the rim): None for the factor table's own cutoff ("table"), eta v / tau1
-        for "shear-continuity" (the Newtonian wall stress reaches tau1; 20 nm at 0.1 Pa s, 1 m/s, 5 MPa), or the
-        given boundary-film thickness."""
-        if self.regularisation == "table":
+        """Where the rim of the real contact ends at ``speed`` (m) (docs/theory.md, §Regularisation of the rim): None
+        for the factor table's own cutoff ("table"); for "shear-continuity" max(eta v / tau_L, boundary_film), the gap
+        where the Newtonian wall stress reaches its bound tau_L (``rim_stress`` or tau1; 20 nm at 0.1 Pa s, 1 m/s,
+        5 MPa) or the thinnest film, whichever is thicker; or the given boundary-film thickness."""
+        if self.factors is None or self.regularisation == "table":
             return None
         if self.regularisation == "shear-continuity":
             from homog.rim import shear_continuity_cutoff
 
-            # below a molecular boundary film the continuum rim has no meaning: u_c = max(u_tau, boundary_film)
-            return max(float(shear_continuity_cutoff(eta=self.eta, speed=speed, tau1=self.tau1)), self.boundary_film)
+            bound = self.wall_stress_bound
+            u_tau = 0.0 if bound is None else float(shear_continuity_cutoff(eta=self.eta, speed=speed, tau1=bound))
+            return max(u_tau, self.boundary_film)
         return float(self.regularisation)
+
+    def rim_friction(self, gap, cutoff, area, phi_f):
+        """The shear-stress law of the default regularisation applied to the factors read at ``cutoff`` (the
+        area fraction ``area`` and phi_f at the mean gaps ``gap``, m): tau(u) = min(eta v / max(u, u_b), tau_L),
+        the real contact (u = 0) at tau1.  Below u_c = max(eta v / tau_L, u_b) the stress is eta v / u_c in both
+        cases (the bound where it ends the rim, the floor's film where u_b does), so the rim's Couette stress is
+        eta v (A(u_c) - A_c) / u_c: it is added to phi_f as u (A(u_c) - A_c) / u_c, and only A_c carries tau1.
+        Returns (the area fraction that carries tau1, phi_f).  A_c, the real contact area: the table's
+        ``contact_fraction`` (homog.FactorTable.contact_fraction).  Unchanged for the other rules."""
+        if self.regularisation != "shear-continuity" or cutoff is None:
+            return area, phi_f
+        contact = (self.factors.contact_fraction(gap) if hasattr(self.factors, "contact_fraction") else
+                   self.factors.interpolate(gap, names=("area_fraction",), gap_cutoff=1e-30)["area_fraction"])
+        contact = np.minimum(contact, area)
+        return contact, phi_f + gap * (area - contact) / cutoff
 
     # ------------------------------------------------------------------ scales of the smooth film
     def martin_film(self, speed):

@@ -62,6 +62,7 @@ def far_field_tails(pb, P, U, U0, J0, flux_out, v, *, supply_flux=None):
         Uq = np.maximum(U0 + pb.scaled_profile(Xq) - sc.kel * (Kq @ p0), 1e-12)
         fa = lf.flow(Uq, sc, deriv=False)
         ff = lf.friction(Uq, sc, gap_cutoff=pb.rim_cutoff)
+        ff["A"], ff["phif"] = pb.model.rim_friction(Uq * sc.delta, pb.rim_cutoff, ff["A"], ff["phif"])
         # far out (u > 100 h_rms) the smooth limits: the factors differ from them by O(h_rms/u) (phi_f - 1 =
         # 1e-4 at 100 h_rms on the Fig. 1 table), and a table's extrapolation to gaps of metres is not to be
         # trusted (measured: a Persson table's area fraction rose to 1e-3 at u = 2000 h_rms, which gave the
@@ -166,6 +167,8 @@ def _factors_at(contact, u, cutoff):
         return dict(phi_p_xx=one, phi_s=zero, phi_f=one, phi_fs=zero, phi_fp=one, area_fraction=zero)
     kw = {} if cutoff is None else dict(gap_cutoff=cutoff)
     f = contact.factors.interpolate(u, names=_DISSIPATION_FACTORS, **kw)
+    # the rim's stress law before the smooth limits (which hold whatever the rim)
+    f["area_fraction"], f["phi_f"] = contact.rim_friction(u, cutoff, f["area_fraction"], f["phi_f"])
     smooth = u > 100 * contact.hrms
     for k, val in zip(_DISSIPATION_FACTORS, (1.0, 0.0, 1.0, 0.0, 1.0, 0.0)):
         f[k] = np.where(smooth, val, f[k])

@@ -1,14 +1,15 @@
-"""How much the rim's regularisation moves a Stribeck curve: the paper's Fig. 1 cylinder on Persson factors
-with the gap cutoff at 0.1x, 1x and 10x its default (docs/rim.md), and with the rim ended by shear-stress
-continuity, u_c = max(eta v / tau1, 1 nm), on the default table's cutoff grid
+"""How much the rim's physics moves a Stribeck curve: the paper's Fig. 1 cylinder on Persson factors under the
+default regularisation (shear-stress continuity: the rim ends where eta v / u reaches tau_L = tau1, never below a
+boundary film u_b = 1 nm) with each of its two physical inputs at 0.1x and 10x, and under a boundary film of fixed
+thickness (1 / 10 / 100 nm; 10 nm is the paper's convention, the table's own cutoff)
 (docs/theory.md, §Regularisation of the rim).
 
 Fig. 1's gamma = 1 surface (h_rms = 10 um, rms slope 1.5, H = 0.8, q0 = 2e3, qr = 2e4 1/m), R = 2.5 mm,
-200 N/m, E_r = 6.67 MPa, eta = 0.1 Pa s, tau1 = 5 MPa; gap_cutoff = 1e-4 / 1e-3 / 1e-2 h_rms (1 / 10 / 100 nm).
-Gaps below the cutoff count as contact and carry tau1; above it the fluid shears.  Where the curves part, mu
-depends on what bounds the wall shear stress in the rim -- physics the user supplies (a boundary-film
-thickness), not a numerical error.  ``python -m studies.rim_sensitivity --out results`` (about 20 s) writes
-``rim_sensitivity.h5`` and ``rim_sensitivity.png``.
+200 N/m, E_r = 6.67 MPa, eta = 0.1 Pa s, tau1 = 5 MPa, 25 speeds 1e-5-10 m/s on 301 nodes.  The default's wall
+stress is tau(u) = min(eta v / max(u, u_b), tau_L), the real contact at tau1; a fixed boundary film instead lets
+every gap below its thickness carry tau1.  Where the curves part, mu depends on these physical inputs, which the
+user supplies -- not a numerical error.  ``python -m studies.rim_sensitivity --out results``
+(about 2 min) writes ``rim_sensitivity.h5`` and ``rim_sensitivity.png``.
 """
 from __future__ import annotations
 
@@ -19,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from homog import SelfAffinePSD, defaults
+from homog import SelfAffinePSD
 from homog.io import atomic_h5, provenance
 from meanfield import LineContact, persson_table
 
@@ -27,29 +28,36 @@ from .plots import save_figure
 
 PSD = dict(q0=2e3, qr=2e4, hurst=0.8, hrms=1e-5, rms_slope=1.5)
 CYLINDER = dict(radius=2.5e-3, load=200.0, E_r=6.67e6, eta=0.1, tau1=5e6)
-FACTORS = (0.1, 1.0, 10.0)  # multiples of the default cutoff
 U_OVER_H = np.concatenate([np.geomspace(0.02, 0.5, 30, endpoint=False), np.linspace(0.5, 6.0, 45)])
+# the cutoff grid reaches 0.1 nm (1e-5 h_rms), the thinnest boundary film asked for, half a decade apart
+CUTOFFS = PSD["hrms"] * 10.0 ** np.arange(-5.0, -0.9, 0.5)
+NODES = 301
+# name -> (LineContact keywords, legend); the first is the default
+CASES = {
+    "default": (dict(), r"shear continuity, $\tau_L = \tau_1$, $u_b$ = 1 nm (default)"),
+    "rim_stress_x0.1": (dict(rim_stress=0.1 * CYLINDER["tau1"]), r"$\tau_L = 0.1\,\tau_1$"),
+    "rim_stress_x10": (dict(rim_stress=10 * CYLINDER["tau1"]), r"$\tau_L = 10\,\tau_1$"),
+    "boundary_film_x0.1": (dict(boundary_film=1e-10), r"$u_b$ = 0.1 nm"),
+    "boundary_film_x10": (dict(boundary_film=1e-8), r"$u_b$ = 10 nm"),
+    "film_1nm": (dict(regularisation=1e-9), "boundary film 1 nm"),
+    "film_10nm": (dict(regularisation=1e-8), "boundary film 10 nm"),
+    "film_100nm": (dict(regularisation=1e-7), "boundary film 100 nm"),
+    "paper": (dict(regularisation="table"), "the paper's convention (table's 10 nm, area $A_1$ alone)"),
+}
 
 
 def curves(speeds, log=print):
     psd = SelfAffinePSD(**PSD)
+    tab = persson_table(psd, E_r=CYLINDER["E_r"], separations=U_OVER_H * psd.hrms, gap_cutoffs=CUTOFFS)
     out = {}
-    for k in FACTORS:
-        uc = k * defaults.gap_cutoff(psd.hrms)
+    for name, (kw, _) in CASES.items():
         t = time.perf_counter()
-        tab = persson_table(psd, E_r=CYLINDER["E_r"], separations=U_OVER_H * psd.hrms, gap_cutoff=uc)
-        c = LineContact(**CYLINDER, factors=tab).stribeck(speeds)
-        out[k] = dict(gap_cutoff=uc, mu=c["mu"], couette=c["couette"], h_min=c["h_min"])
-        log(f"gap_cutoff = {uc * 1e9:.3g} nm: mu = " + " ".join(f"{m:.3f}" for m in c["mu"][::6])
-            + f"  ({time.perf_counter() - t:.1f} s)")
-    # the physical alternative: shear-stress continuity, the rim ending where eta v / u reaches tau1 (never below a
-    # 1 nm boundary film), on the default table's cutoff grid
-    t = time.perf_counter()
-    tab = persson_table(psd, E_r=CYLINDER["E_r"], separations=U_OVER_H * psd.hrms)
-    c = LineContact(**CYLINDER, factors=tab, regularisation="shear-continuity").stribeck(speeds)
-    out["shear-continuity"] = dict(gap_cutoff=np.array([r.info["rim_cutoff"] for r in c["results"]]), mu=c["mu"],
-                                   couette=c["couette"], h_min=c["h_min"])
-    log("shear continuity: mu = " + " ".join(f"{m:.3f}" for m in c["mu"][::6]) + f"  ({time.perf_counter() - t:.1f} s)")
+        c = LineContact(**CYLINDER, factors=tab, nodes=NODES, **kw).stribeck(speeds)
+        out[name] = dict(mu=c["mu"], couette=c["couette"], adhesive=c["adhesive"], h_min=c["h_min"],
+                         gap_cutoff=np.array([np.nan if r.info["rim_cutoff"] is None else r.info["rim_cutoff"]
+                                              for r in c["results"]]),
+                         keywords=json.dumps(kw))
+        log(f"{name:20s} mu = " + " ".join(f"{m:.3f}" for m in c["mu"][::4]) + f"  ({time.perf_counter() - t:.1f} s)")
     return out
 
 
@@ -62,37 +70,37 @@ def run(out_dir, *, speeds=None, log=print):
         f.attrs["provenance"] = json.dumps(provenance())
         f.attrs["psd"] = json.dumps(PSD)
         f.attrs["cylinder"] = json.dumps(CYLINDER)
+        f.attrs["nodes"] = NODES
         f["speed"] = speeds
         f["speed"].attrs["unit"] = "m/s"
-        for k, r in res.items():
-            if isinstance(k, str):  # shear continuity: the cutoff of every speed
-                g = f.create_group("shear_continuity")
-                g["gap_cutoff"] = r["gap_cutoff"]
-                g["gap_cutoff"].attrs["unit"] = "m"
-            else:
-                g = f.create_group(f"cutoff_x{k:g}")
-                g.attrs["gap_cutoff"] = r["gap_cutoff"]
-                g.attrs["gap_cutoff_unit"] = "m"
-            for name in ("mu", "couette", "h_min"):
-                g[name] = r[name]
+        for name, r in res.items():
+            g = f.create_group(name)
+            g.attrs["keywords"] = r["keywords"]
+            g.attrs["legend"] = CASES[name][1]
+            for k in ("mu", "couette", "adhesive", "h_min", "gap_cutoff"):
+                g[k] = r[k]
             g["h_min"].attrs["unit"] = "m"
+            g["gap_cutoff"].attrs["unit"] = "m (NaN: the table's own cutoff)"
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(1, 2, figsize=(10, 4))
-    for k, r in res.items():
-        lab = ("shear continuity, $u_c = \\max(\\eta v/\\tau_1$, 1 nm)" if isinstance(k, str) else
-               f"gap cutoff {r['gap_cutoff'] * 1e9:.3g} nm" + (" (default)" if k == 1.0 else ""))
-        ax[0].semilogx(speeds, r["mu"], label=lab)
-        ax[1].semilogx(speeds, r["couette"], label=lab)
-    ax[0].set(xlabel="sliding speed (m/s)", ylabel="friction coefficient $\\mu$",
-              title="Fig. 1 cylinder, $\\gamma$ = 1, Persson factors")
-    ax[1].set(xlabel="sliding speed (m/s)", ylabel="Couette part of $\\mu$", title="the fluid's shear share")
-    for a in ax:
-        a.legend()
+    fig, ax = plt.subplots(1, 3, figsize=(15, 4.2))
+    panels = ((ax[0], ("default", "rim_stress_x0.1", "rim_stress_x10", "boundary_film_x0.1", "boundary_film_x10"),
+               "mu", "shear continuity: its inputs at 0.1x and 10x"),
+              (ax[1], ("default", "film_1nm", "film_10nm", "film_100nm", "paper"), "mu",
+               "against a boundary film of fixed thickness"),
+              (ax[2], ("default", "rim_stress_x0.1", "rim_stress_x10", "film_10nm", "paper"), "couette",
+               "the Couette (fluid-shear) part"))
+    for a, names, key, title in panels:
+        for name in names:
+            a.semilogx(speeds, res[name][key], label=CASES[name][1], lw=2.2 if name == "default" else 1.2)
+        a.set(xlabel="sliding speed (m/s)", ylabel=("friction coefficient $\\mu$" if key == "mu"
+                                                    else "Couette part of $\\mu$"), title=title)
+        a.legend(fontsize=7)
         a.grid(alpha=0.3)
+    fig.suptitle("Fig. 1 cylinder, $\\gamma$ = 1, Persson factors: the rim's physics")
     path = save_figure(fig, out_dir / "rim_sensitivity.png")
     log(f"-> {path}")
     return res

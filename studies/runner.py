@@ -167,7 +167,9 @@ def _stribeck_tasks(scene, vp, inputs) -> list:
     s = scene.stribeck
     payload = dict(kind="stribeck", psd=None if vp.psd is None else vp.psd.parameters(), q1=inputs["q1"],
                    E_r=scene.E_r, factors=s.factors, **s.for_variant(vp.variant),
-                   speeds=s.speeds.values().tolist(), nodes=s.nodes, case=s.case)
+                   speeds=s.speeds.values().tolist(), nodes=s.nodes, case=s.case,
+                   # the rim's physics is part of what a curve is (None: LineContact's physical default)
+                   regularisation=s.regularisation, rim_stress=s.rim_stress, boundary_film=s.boundary_film)
     if s.profiles:  # only when asked: the hash (and reuse) of curves without profiles stays as it was
         payload["profiles"] = True
     if s.accuracy is not None:  # likewise: adaptive meshes per speed instead of the fixed ``nodes``
@@ -186,6 +188,8 @@ def _rodseal_tasks(scene, vp, inputs) -> list:
                 factors=s.factors, r_oil=s.r_oil, r_air=s.r_air, load=s.load, eta=s.eta,
                 stroke_length=s.stroke_length, speeds=s.speeds.values().tolist(), nodes=s.nodes,
                 slow_return=s.slow_return, tau1=s.tau1, case=s.case)
+    if s.factors is not None:  # a rough rod: the rim's physics is part of the result (the default since issue 21)
+        base["regularisation"] = "shear-continuity"
     base.update({k: x for k, x in inputs.items() if k != "q1"})
     # measured on the study's lip (301 nodes, one core): 0.92 s per speed for both flooded strokes, 0.8 s more per
     # starved in-stroke
@@ -252,7 +256,9 @@ def _stribeck_curve(payload, source):
     from meanfield.linecontact import LineContact
 
     kw = dict(radius=payload["radius"], load=payload["load"], E_r=payload["E_r"], eta=payload["eta"],
-              tau1=payload["tau1"], factors=source, case=payload["case"])
+              tau1=payload["tau1"], factors=source, case=payload["case"],
+              regularisation=payload["regularisation"], rim_stress=payload["rim_stress"],
+              boundary_film=payload["boundary_film"])
     if "accuracy" in payload:
         from meanfield.adaptive import adaptive_stribeck
 
@@ -271,7 +277,8 @@ def _run_rodseal(payload, source, f, after=None):
     seal = RodSeal(lip=LipProfile(r_oil=payload["r_oil"], r_air=payload["r_air"]), load=payload["load"],
                    E_r=payload["E_r"], eta=payload["eta"], stroke_length=payload["stroke_length"],
                    supply=payload["supply"], nodes=payload["nodes"], factors=source, tau1=payload["tau1"],
-                   case=payload["case"])
+                   case=payload["case"], **({"regularisation": payload["regularisation"]}
+                                            if "regularisation" in payload else {}))
     flooded = None
     if payload.get("after"):  # the flooded task's strokes of the same seal and speeds: not solved again
         with h5py.File(after[payload["after"][0]], "r") as src:

@@ -166,6 +166,12 @@ class StribeckSpec:
     per_variant: dict = field(default_factory=dict)  # variant -> {radius, load, eta, tau1} overrides
     profiles: bool = False  # also store p_fluid(x), p_cont(x), u(x) at every speed
     accuracy: float | None = None  # requested relative error in mu: adaptive meshes per speed (replaces nodes)
+    # the rim's regularisation (meanfield.LineContact; docs/theory.md, §Regularisation of the rim): None (the
+    # physical default, shear-stress continuity), "shear-continuity", "table" (the paper's convention: the
+    # table's own cutoff) or a boundary-film thickness (m); rim_stress tau_L (Pa, default tau1), boundary_film (m)
+    regularisation: str | float | None = None
+    rim_stress: float | None = None
+    boundary_film: float = 1e-9
 
     def for_variant(self, variant) -> dict:
         """radius, load, eta, tau1 of one variant (the overrides of ``per_variant`` applied)."""
@@ -315,6 +321,14 @@ def _stribeck(where, s, factors, variants) -> StribeckSpec:
     if "accuracy" in s and "nodes" in s:
         _err(w, "give nodes (a fixed mesh) or accuracy (adaptive meshes per speed), not both")
     accuracy = float(_num(w, "accuracy", s["accuracy"], lo=1e-5, hi=0.5)) if "accuracy" in s else None
+    reg = s.get("regularisation", d.regularisation)
+    if isinstance(reg, str):
+        if reg not in ("shear-continuity", "table"):
+            _err(w, f"regularisation = {reg!r}; allowed: 'shear-continuity', 'table', or a boundary-film "
+                    "thickness in m (> 0, < 1e-6)")
+    elif reg is not None:
+        reg = float(_num(w, "regularisation", reg, lo=0.0, hi=1e-6, lo_open=True))
+    rim_stress = float(_num(w, "rim_stress", s["rim_stress"], lo=0.0, lo_open=True)) if "rim_stress" in s else None
     return StribeckSpec(
         factors=src,
         radius=float(_num(w, "radius", s.get("radius", d.radius), lo=0.0, lo_open=True)),
@@ -324,7 +338,9 @@ def _stribeck(where, s, factors, variants) -> StribeckSpec:
         speeds=Range.parse(w, "speeds", s["speeds"]) if "speeds" in s else d.speeds,
         nodes=int(_num(w, "nodes", s.get("nodes", d.nodes), lo=21, hi=20001, integer=True)),
         case=case, per_variant=_per_variant(f"{w}.per_variant", s.get("per_variant", {}), variants),
-        profiles=profiles, accuracy=accuracy)
+        profiles=profiles, accuracy=accuracy, regularisation=reg, rim_stress=rim_stress,
+        boundary_film=float(_num(w, "boundary_film", s.get("boundary_film", d.boundary_film), lo=0.0, hi=1e-6,
+                                 lo_open=True)))
 
 
 def _macro_source(w, s, factors, default, default_case):

@@ -115,7 +115,9 @@ def fig1(log=print):
                         flow_factors_back=_Keep(tab, ("phi_p_xx", "phi_s")))
         mu, share = {}, {}
         for k, src in variants.items():
-            c = LineContact(**FIG1, tau1=TAU1, factors=src, nodes=301).stribeck(speeds)
+            # the table's own cutoff on every variant (the convention these numbers were measured in, and one
+            # that ContactOnly and _Keep apply alike; docs/theory.md, §Regularisation of the rim)
+            c = LineContact(**FIG1, tau1=TAU1, factors=src, nodes=301, regularisation="table").stribeck(speeds)
             mu[k], share[k] = c["mu"], c["fluid_load_fraction"]
         log(f"gamma = {tripp}: v [m/s], mu of " + ", ".join(variants) + ", fluid share (persson, contact_only)")
         for i, v in enumerate(speeds):

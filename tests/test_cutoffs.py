@@ -140,3 +140,26 @@ def test_shear_continuity_cutoff():
     for bad, needle in ((dict(speed=0.0), "speed"), (dict(eta=-1.0), "eta"), (dict(tau1=0.0), "tau1")):
         with pytest.raises(ValueError, match=needle):
             shear_continuity_cutoff(**{**dict(eta=0.1, speed=1.0, tau1=5e6), **bad})
+
+
+def test_the_real_contact_area_is_stored_and_is_the_rims_limit():
+    # the real contact area (u = 0) of each row, from the rim quadrature's reconstructed edge, is what the default
+    # regularisation leaves to tau1 when the rim is thinner than the boundary film (meanfield.LineContact
+    # .rim_friction).  At the rows the interpolation returns it (round-off); the grid's area tends to it as
+    # u_c -> 0 by the rim's u_c^(2/3) law (measured: the extrapolate from 1e-4 and 3.2e-4 h_rms within 6.3e-4 of it,
+    # 2e-3 allowed); it lies below the area at every cutoff of the grid.  On a Persson table it is A1/A0, the
+    # table's own area column.
+    band = _band()
+    s = generate_surface(band, shape=(128, 128), size=(L, L), seed=3)
+    p = np.array([0.005, 0.02, 0.08]) * E_R * band.rms_slope
+    t = surface_factor_table(s, E_r=E_R, pressures=p, directions=("x",), gap_cutoff=1e-3 * H,
+                             gap_cutoffs=defaults.cutoff_grid(H))
+    c = t.cutoffs["contact_fraction"]
+    np.testing.assert_allclose(t.contact_fraction(t.mean_gap), c, rtol=1e-12)
+    ext = t.interpolate(t.mean_gap, names=("area_fraction",), gap_cutoff=1e-30)["area_fraction"]
+    assert np.all(np.abs(ext / c - 1) < 2e-3), ext / c - 1
+    assert np.all(c[:, None] < t.cutoffs["area_fraction"]), (c, t.cutoffs["area_fraction"])
+    from meanfield import persson_table
+
+    pt = persson_table(band, E_r=E_R, separations=np.linspace(0.3, 3.0, 8) * H)
+    np.testing.assert_allclose(pt.contact_fraction(pt.mean_gap), pt.columns["area_fraction"], rtol=1e-12)

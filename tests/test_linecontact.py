@@ -136,8 +136,9 @@ def test_mixed_lubrication_with_a_numerical_factor_table():
     assert np.all(r.p_cont >= 0) and np.all(r.p_fluid >= 0)
     # eq 2 (trapezoid = hat rule), with the fully flooded far inlet's share of the load (x < -inlet l)
     assert np.trapezoid(r.p_fluid + r.p_cont, r.x) + r.info["inlet_load"] == pytest.approx(W, rel=1e-6)
-    # adhesive friction is tau1 int A/A0 dx / w exactly (midpoint rule of the solver)
-    A = tab.interpolate(r.gap)["area_fraction"]
+    # adhesive friction is tau1 int A/A0 dx / w exactly (midpoint rule of the solver), A/A0 the real contact
+    # (the default regularisation, shear continuity: the rim's film shears as fluid, LineContact.rim_friction)
+    A = np.minimum(tab.contact_fraction(r.gap), tab.interpolate(r.gap, gap_cutoff=r.info["rim_cutoff"])["area_fraction"])
     assert r.parts["adhesive"] == pytest.approx(1e6 * np.sum(0.5 * (A[1:] + A[:-1]) * np.diff(r.x)) / W, rel=1e-6)
     assert r.balance < 1e-8
     # at high speed the film lifts off the asperities: no contact load, film >> h_rms

@@ -43,13 +43,50 @@ def test_the_boundary_film_moves_the_couette_friction_the_way_physics_says(table
 
 
 def test_regularisation_input_is_checked(table):
-    with pytest.raises(ValueError, match="tau1"):
-        LineContact(**dict(CYL, tau1=0.0), factors=table, regularisation="shear-continuity")
+    psd = SelfAffinePSD(q0=2e3, qr=2e4, hurst=0.8, hrms=1e-5, rms_slope=1.5)
+    bare = persson_table(psd, E_r=CYL["E_r"], separations=np.linspace(0.5, 6.0, 12) * psd.hrms, gap_cutoffs=[])
     with pytest.raises(ValueError, match="cutoff grid"):
-        LineContact(**CYL, regularisation="shear-continuity")  # smooth: no table, no rim
+        LineContact(**CYL, factors=bare, regularisation="shear-continuity")
+    with pytest.raises(ValueError, match="rim_stress"):
+        LineContact(**CYL, factors=table, rim_stress=0.0)
     with pytest.raises(ValueError, match="regularisation"):
         LineContact(**CYL, factors=table, regularisation="eyring")
     with pytest.raises(ValueError, match="regularisation"):
         LineContact(**CYL, factors=table, regularisation=-1e-9)
     with pytest.raises(ValueError, match="boundary_film"):
         LineContact(**CYL, factors=table, regularisation="shear-continuity", boundary_film=0.0)
+
+
+def test_the_default_is_shear_continuity_where_the_source_can_serve_it(table):
+    # the physical default (docs/theory.md, §Regularisation of the rim): tau(u) = min(eta v / max(u, u_b), tau_L)
+    # on a table with a cutoff grid, the cutoff u_c = max(eta v / tau_L, u_b); a source without a grid has only its
+    # own cutoff ("table").  u_tau = eta v / tau_L is exact arithmetic: rel 1e-15 is round-off.
+    r = LineContact(**CYL, factors=table, nodes=101).solve(1.0)
+    assert r.info["regularisation"] == "shear-continuity"
+    assert r.info["rim_cutoff"] == pytest.approx(0.1 * 1.0 / 5e6, rel=1e-15)
+    lc10 = LineContact(**CYL, factors=table, nodes=101, rim_stress=50e6)  # tau_L = 10 tau1
+    r10 = lc10.solve(1.0)
+    assert r10.info["rim_cutoff"] == pytest.approx(0.1 * 1.0 / 50e6, rel=1e-15)
+    # a stronger bound ends the rim at a thinner gap, where the film's stress eta v / u_c is higher: the Couette
+    # part grows (measured 0.665 against 0.342 at 1 m/s, 101 nodes; 1.5 asks for the trend only), and only the
+    # real contact carries tau1 under both: the friction does not feed back into the solve, so the adhesive
+    # parts are the same numbers (round-off)
+    assert r10.parts["couette"] > 1.5 * r.parts["couette"], (r10.parts, r.parts)
+    assert r10.parts["adhesive"] == pytest.approx(r.parts["adhesive"], rel=1e-12)
+    # the energy balance (power = dissipation from the fields, docs/theory.md, §Energy balance) holds with the
+    # rim's stress law as without it (measured -1.2e-3 / -1.7e-3 on 101 nodes: the mesh's order-2 error, which
+    # tests/test_energy_balance.py shows falling with the mesh; 5e-3 bounds it)
+    from meanfield.linefriction import film_dissipation
+    assert film_dissipation(lc10, r10)["total"] / (r10.mu * CYL["load"] * 1.0) == pytest.approx(1.0, abs=5e-3)
+    # in the boundary regime the rim is thinner than u_b (u_tau = 2e-11 m at 1e-4 m/s), shears at eta v / u_b ->
+    # 0, and only the real contact carries tau1: the paper's convention (A1/A0 alone) to the Couette part's
+    # size (measured: adhesive 0.7976 in both, mu 0.7978 / 0.7977, Couette part 2e-4 / 1e-4)
+    lo, lo_paper = (LineContact(**CYL, factors=table, nodes=101, regularisation=k).solve(1e-4) for k in (None, "table"))
+    assert lo.parts["adhesive"] == pytest.approx(lo_paper.parts["adhesive"], rel=1e-3)
+    # tau1 = 0: no bound, the floor alone (u_c = u_b, the film below it sheared at eta v / u_b)
+    r0 = LineContact(**dict(CYL, tau1=0.0), factors=table, nodes=101).solve(1.0)
+    assert r0.info["regularisation"] == "shear-continuity" and r0.info["rim_cutoff"] == 1e-9
+    psd = SelfAffinePSD(q0=2e3, qr=2e4, hurst=0.8, hrms=1e-5, rms_slope=1.5)
+    bare = persson_table(psd, E_r=CYL["E_r"], separations=np.linspace(0.5, 6.0, 12) * psd.hrms, gap_cutoffs=[])
+    rb = LineContact(**CYL, factors=bare, nodes=101).solve(1.0)
+    assert rb.info["regularisation"] == "table" and rb.info["rim_cutoff"] is None

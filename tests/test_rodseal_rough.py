@@ -32,12 +32,15 @@ def test_rough_seal_approaches_the_smooth_seal_as_hrms_vanishes():
     # differences fall as s^2.  Measured at s = 0.1 / 0.05 (h_min / h_rms = 7.5 / 15): F_out +3.77e-2 / +9.20e-3,
     # F_in +4.20e-3 / +1.07e-3, h_out +1.93e-2 / +4.78e-3, h_in +3.67e-3 / +9.13e-4 (ratios 4.10, 3.94, 4.05, 4.02:
     # order 2.0); at s = 1e-3 the films agree to 1.3e-6, the friction to 3e-5.  Tolerance: ratio 3.2 - 5 (order
-    # 1.7 - 2.3), and the s = 0.05 differences within 1.5x the measured
+    # 1.7 - 2.3), and the s = 0.05 differences within 1.5x the measured.  The rim at the table's own cutoff
+    # (1e-3 h_rms, scaling with h_rms): under the default, shear continuity's 1 nm boundary film is a fixed length
+    # against h_rms = 10 / 5 nm, so the rough seal is not the same surface scaled, and the limit is not s^2
+    # (measured F_in ratio 2.41 there)
     v = 1e-2
     smooth = RodSeal(**SEAL, nodes=151).solve(v_out=v, v_in=v)
     diffs = {}
     for s in (0.1, 0.05):
-        r = RodSeal(**SEAL, nodes=151, factors=table(s), **ROUGH).solve(v_out=v, v_in=v)
+        r = RodSeal(**SEAL, nodes=151, factors=table(s), **ROUGH, regularisation="table").solve(v_out=v, v_in=v)
         assert np.array_equal(r.out.x, smooth.out.x) and np.array_equal(r.in_.x, smooth.in_.x)  # the same mesh
         diffs[s] = np.array([r.friction_out / smooth.friction_out - 1, r.friction_in / smooth.friction_in - 1,
                              r.h_out / smooth.h_out - 1, r.h_in / smooth.h_in - 1])
