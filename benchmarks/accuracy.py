@@ -63,15 +63,21 @@ LENGTH = 0.040  # m, the O-ring cord of the experiment
 
 def cylinders() -> dict:
     """name -> (LineContact keywords without factors, PSD keywords, case)."""
-    fig1 = dict(radius=2.5e-3, load=200.0, E_r=6.67e6, eta=0.1)
+    # the rim regularisation pinned (the table's own gap cutoff, the paper's convention and the one the references
+    # were computed with), so that a change of LineContact's default does not change what is verified
+    fig1 = dict(radius=2.5e-3, load=200.0, E_r=6.67e6, eta=0.1, regularisation="table")
     fig1_psd = dict(q0=2e3, qr=2e4, hurst=0.8, hrms=10e-6, rms_slope=1.5)
-    fig9 = dict(radius=2.5e-3, load=100.0, E_r=6.67e6, eta=0.1, tau1=1e6)
+    fig9 = dict(radius=2.5e-3, load=100.0, E_r=6.67e6, eta=0.1, tau1=1e6, regularisation="table")
     fig9_psd = dict(q0=2e3, qr=2e5, q1=7.8e9, hurst=0.8, hrms=1e-6)
-    cord = dict(radius=2.5e-3, E_r=12e6, eta=0.120, tau1=13.5e6)
+    cord = dict(radius=2.5e-3, E_r=12e6, eta=0.120, tau1=13.5e6, regularisation="table")
     cord_psd = dict(q0=2e3, qr=2e5, hurst=0.8, hrms=0.6e-6, rms_slope=1.3)
     out = {}
     for g, tau in ((0.1, 10e6), (1.0, 5e6), (10.0, 2.5e6)):
         out[f"fig1_gamma_{g:g}"] = (dict(fig1, tau1=tau), dict(fig1_psd, tripp=g), "A")
+    # the same cylinder with the rim where the Newtonian wall stress reaches tau1 (u_c = max(eta v / tau1, 1 nm),
+    # docs/theory.md, §Regularisation of the rim): the cutoff, and so the factors, change with speed
+    out["fig1_gamma_1_shear"] = (dict(out["fig1_gamma_1"][0], regularisation="shear-continuity"),
+                                 out["fig1_gamma_1"][1], "A")
     out["fig9_case_A"] = (fig9, fig9_psd, "A")
     out["fig9_case_B"] = (fig9, fig9_psd, "B")
     for force in (31.1, 93.3, 155.5):
