@@ -23,8 +23,11 @@ and where the local order still fluctuates that ratio can look order 2 by chance
 error 1.65e-3.  So a speed is accepted only from its fourth level on (SETTLED_LEVELS), and from there the estimate
 is also the previous change of the extrapolate scaled to the finest mesh at order 2: two changes of the
 extrapolate do not both vanish by chance (on that speed, from 71 nodes: 2.6e-3 / 1.8e-3 / 5.5e-4 on 201 / 285 /
-401 nodes against errors of 1.65e-3 / 5.6e-4 / 3.0e-4 from the reference of ``benchmarks/accuracy.py``).  The ladder starts at 71 nodes (four levels end at 201, where most Fig. 1 speeds ended
-before).  These are estimates, not bounds;
+401 nodes against errors of 1.65e-3 / 5.6e-4 / 3.0e-4 from the reference of ``benchmarks/accuracy.py``).  From
+the fifth level on it is also the change before that, scaled alike (EARLIER_CHANGES): on the cord at 31.1 N the
+mesh changes alternate in size, and at 1e-4 m/s two small ones in a row let 285 nodes pass with an estimate of
+4.0e-4 and an error of 7.3e-4.  The ladder starts at 71 nodes (four levels end at 201, where most Fig. 1 speeds
+ended before).  These are estimates, not bounds;
 ``benchmarks/accuracy.py`` measures the achieved total error on the paper's cylinders against a reference on a
 domain 4x as long with a mesh 4x finer (README, "Adaptive accuracy").
 Cost: the coarsest mesh is a Stribeck sweep (continuation along the speeds); every finer level starts each speed
@@ -82,6 +85,14 @@ TWO_LEVEL_FACTOR = 2.0 ** 0.5
 # order of 101/143/201 nodes is 2.08 while the next triples give 1.29, 1.83, 1.48 (measured): accepted on three
 # levels, its estimate was 3e-6 and its error 1.6e-3
 SETTLED_LEVELS = 4
+# earlier changes of the extrapolate the estimate also takes, each scaled to the finest mesh at MESH_ORDER: the one
+# before the last from the fourth level on, and the one before that from the fifth.  Two were not enough on the
+# O-ring cord at 31.1 N (cylinder 3), where the mesh changes alternate in size (at 1e-4 m/s: 1.5e-3, 2.9e-3, 9.1e-4,
+# 2.6e-4, 5.0e-4, 3.9e-4 relative from 71 to 567 nodes, measured): 285 nodes were accepted with an estimate of
+# 4.0e-4 and an error of 7.3e-4 against benchmarks.accuracy's reference (3.2e-4 m/s: 5.9e-4 against 9.6e-4).
+# With the third change both go on to 567 nodes or are bounded (max error / estimate 0.87, 1.42x the curve's
+# solve time; replayed on the recorded ladder, README "Adaptive accuracy")
+EARLIER_CHANGES = 2
 # Richardson is linear: extrapolating every part of both bodies keeps mu = sum(parts) and eq 31 exact
 _EXTRAPOLATED = ("mu", *_PARTS, "mu_lower", *(f"{p}_lower" for p in _PARTS))
 
@@ -282,7 +293,9 @@ def _extrapolate(levels):
     (SETTLED_LEVELS): also the change of the extrapolate one level before, ``|R_{k-1} - R_{k-2}|``, scaled to this
     mesh at MESH_ORDER -- the three-level fit sees one ratio of changes, which can look order 2 by chance where
     the order still fluctuates (module docstring: the O-ring cord at 3.2e-2 m/s); two changes of the extrapolate
-    cannot both vanish by chance there."""
+    cannot both vanish by chance there.  Five or more: also the one before that, ``|R_{k-2} - R_{k-3}|`` scaled
+    at MESH_ORDER from its mesh to this one (EARLIER_CHANGES: where the changes alternate in size, as on the cord
+    at 31.1 N, two consecutive ones can both be small)."""
     (n1, r1, _), (n2, r2, _) = levels[-2], levels[-1]
     R = {c: richardson(r1[c], r2[c], n1, n2) for c in _EXTRAPOLATED}
     scale = max(abs(R["mu"]), 1e-300)
@@ -299,9 +312,17 @@ def _extrapolate(levels):
         dev = abs(r2["mu"] - C * n2 ** -p - R["mu"])
     est = max(abs(R["mu"] - R_prev), dev)
     if len(levels) >= SETTLED_LEVELS:
-        nm = levels[-4][0]
-        R_prev2 = richardson(levels[-4][1]["mu"], r0["mu"], nm, n0)
-        est = max(est, abs(R_prev - R_prev2) * (n1 / n2) ** MESH_ORDER)
+        # the EARLIER_CHANGES changes of the extrapolate before the last, each scaled to this mesh at MESH_ORDER
+        ns = [lv[0] for lv in levels]
+        mus = [lv[1]["mu"] for lv in levels]
+        K = len(levels) - 1
+        for j in range(1, EARLIER_CHANGES + 1):
+            i = K - j  # the change R_i - R_{i-1}, on the mesh of ns[i]
+            if i < 2:
+                break
+            change = (richardson(mus[i - 1], mus[i], ns[i - 1], ns[i])
+                      - richardson(mus[i - 2], mus[i - 1], ns[i - 2], ns[i - 1]))
+            est = max(est, abs(change) * (ns[i] / ns[K]) ** MESH_ORDER)
     return R, est / scale
 
 

@@ -31,3 +31,25 @@ def test_cord_estimate_is_honest_where_the_coarse_ladder_is_pre_asymptotic():
     # on the error itself, and the reference's raw fine mesh is within 4.6e-4 of it)
     assert err <= 1e-3, (err, c["nodes"][0])
     assert c["mu_error"][0] <= 1e-3 and np.isfinite(c["mu_error"][0])
+
+
+# the references of benchmarks.accuracy for cord_31.1N_cylinder_3 at SPEEDS[4:6] = 1e-4, 3.16e-4 m/s (598 / 1197
+# nodes on the 4x domain, 590 s).  A second reference, built differently -- the Richardson extrapolate of 801 /
+# 1133 nodes on the default domain plus the shift of the 1133-node mesh continued to a 4x domain
+# (meanfield.adaptive.extend_nodes) -- gives 1.276472 / 1.152121: within 4.0e-6 / 9.8e-6 of these (measured), so
+# the references' own error here is ~1e-5, not the 2.7e-4 / 4.7e-4 of the 2 |mu_1197 / R - 1| allowance
+MU_REF_31 = np.array([1.2764775764243848, 1.152132694918897])
+REF_AGREEMENT_31 = 1e-5  # the two references' largest measured disagreement at these speeds
+
+
+def test_cord_estimate_is_honest_where_the_mesh_changes_alternate():
+    # cord at 31.1 N, cylinder 3: the mesh changes of mu alternate in size (1e-4 m/s: 1.5e-3, 2.9e-3, 9.1e-4, 2.6e-4,
+    # 5.0e-4, 3.9e-4 from 71 to 567 nodes), so two consecutive changes of the extrapolate can both be small.  With
+    # two changes (EARLIER_CHANGES = 1) 285 nodes were accepted at both speeds with estimates of 4.0e-4 / 5.9e-4
+    # against errors of 7.3e-4 / 9.6e-4 (ratios 1.84 / 1.62): this fails on that rule by far more than the
+    # references' disagreement, which is the only allowance added here
+    kw, psd, case = cylinders()["cord_31.1N_cylinder_3"]
+    c = adaptive_stribeck(SPEEDS[4:6], tol=1e-3, factors=factors(psd, kw["E_r"], case), case=case, **kw)
+    err = np.abs(c["mu"] / MU_REF_31 - 1)
+    assert np.all(err <= c["mu_error"] + REF_AGREEMENT_31), (err, c["mu_error"], c["nodes"])
+    assert np.all(err <= 1e-3) and np.all(c["mu_error"] <= 1e-3), (err, c["mu_error"])

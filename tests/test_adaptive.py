@@ -7,8 +7,9 @@ from meanfield import persson_table
 from meanfield.adaptive import AccuracyNotReached, adaptive_stribeck, richardson
 from meanfield.linecontact import LineContact
 
-# the paper's Fig. 1 cylinder on Persson factors, gamma = 1 (tau_f = 5 MPa)
-CASE = dict(radius=2.5e-3, load=200.0, E_r=5e6 / 0.75, eta=0.1, tau1=5e6)
+# the paper's Fig. 1 cylinder on Persson factors, gamma = 1 (tau_f = 5 MPa); the rim regularisation pinned to the
+# table's cutoff, on which the node counts quoted below were measured (independent of LineContact's default)
+CASE = dict(radius=2.5e-3, load=200.0, E_r=5e6 / 0.75, eta=0.1, tau1=5e6, regularisation="table")
 SPEEDS = np.array([1e-3, 0.1, 1.0, 10.0])
 
 
@@ -73,7 +74,7 @@ def test_extrapolated_curve_keeps_both_bodies_balanced(table):
     from meanfield.adaptive import adaptive_stribeck
 
     c = adaptive_stribeck(np.geomspace(1e-3, 1.0, 4), tol=1e-3, radius=2.5e-3, load=200.0, E_r=6.67e6, eta=0.1,
-                          tau1=5e6, factors=table)
+                          tau1=5e6, factors=table, regularisation="table")
     parts = ("adhesive", "couette", "poiseuille", "fluid_rolling", "solid_rolling")
     np.testing.assert_allclose(sum(c[p] for p in parts), c["mu"], rtol=1e-12)
     np.testing.assert_allclose(sum(c[f"{p}_lower"] for p in parts), c["mu_lower"], rtol=1e-12)
