@@ -295,7 +295,9 @@ def _extrapolate(levels):
     the order still fluctuates (module docstring: the O-ring cord at 3.2e-2 m/s); two changes of the extrapolate
     cannot both vanish by chance there.  Five or more: also the one before that, ``|R_{k-2} - R_{k-3}|`` scaled
     at MESH_ORDER from its mesh to this one (EARLIER_CHANGES: where the changes alternate in size, as on the cord
-    at 31.1 N, two consecutive ones can both be small)."""
+    at 31.1 N, two consecutive ones can both be small).  Four or more: also the change of the ratio-2
+    extrapolate, ``|R(n_{k-2}, n_k) - R(n_{k-3}, n_{k-1})|``, which compares the ladder's two families of nested
+    meshes."""
     (n1, r1, _), (n2, r2, _) = levels[-2], levels[-1]
     R = {c: richardson(r1[c], r2[c], n1, n2) for c in _EXTRAPOLATED}
     scale = max(abs(R["mu"]), 1e-300)
@@ -323,6 +325,14 @@ def _extrapolate(levels):
             change = (richardson(mus[i - 1], mus[i], ns[i - 1], ns[i])
                       - richardson(mus[i - 2], mus[i - 1], ns[i - 2], ns[i - 1]))
             est = max(est, abs(change) * (ns[i] / ns[K]) ** MESH_ORDER)
+        # and the change of the extrapolate over twice the spacing (levels k-2, k against k-3, k-1): the ladder
+        # is two families of nearly nested meshes (101, 201, 401, 801 and 143, 285, 567, 1133), and where their
+        # errors differ the sqrt-2 changes alternate in size; each ratio-2 extrapolate stays in one family, so its
+        # change sees the families' disagreement (cord at 93.3 N, cylinder 3, 3.2e-5 m/s: accepted on 285 nodes
+        # with 8.6e-4 against an error of 1.05e-3 without it, measured on the ladder to 1133 nodes)
+        wide = (richardson(mus[K - 2], mus[K], ns[K - 2], ns[K])
+                - richardson(mus[K - 3], mus[K - 1], ns[K - 3], ns[K - 1]))
+        est = max(est, abs(wide))
     return R, est / scale
 
 

@@ -45,11 +45,32 @@ REF_AGREEMENT_31 = 1e-5  # the two references' largest measured disagreement at 
 def test_cord_estimate_is_honest_where_the_mesh_changes_alternate():
     # cord at 31.1 N, cylinder 3: the mesh changes of mu alternate in size (1e-4 m/s: 1.5e-3, 2.9e-3, 9.1e-4, 2.6e-4,
     # 5.0e-4, 3.9e-4 from 71 to 567 nodes), so two consecutive changes of the extrapolate can both be small.  With
-    # two changes (EARLIER_CHANGES = 1) 285 nodes were accepted at both speeds with estimates of 4.0e-4 / 5.9e-4
-    # against errors of 7.3e-4 / 9.6e-4 (ratios 1.84 / 1.62): this fails on that rule by far more than the
-    # references' disagreement, which is the only allowance added here
+    # two changes (the rule before EARLIER_CHANGES = 2) 285 nodes were accepted at both speeds with estimates of
+    # 4.0e-4 / 5.9e-4 against errors of 7.3e-4 / 9.6e-4 (ratios 1.84 / 1.63, measured): this fails on that rule by
+    # far more than the references' disagreement, which is the only allowance added here
     kw, psd, case = cylinders()["cord_31.1N_cylinder_3"]
     c = adaptive_stribeck(SPEEDS[4:6], tol=1e-3, factors=factors(psd, kw["E_r"], case), case=case, **kw)
     err = np.abs(c["mu"] / MU_REF_31 - 1)
     assert np.all(err <= c["mu_error"] + REF_AGREEMENT_31), (err, c["mu_error"], c["nodes"])
     assert np.all(err <= 1e-3) and np.all(c["mu_error"] <= 1e-3), (err, c["mu_error"])
+
+
+# the cord at 93.3 N, cylinder 3, at SPEEDS[3] = 3.16e-5 m/s: the Richardson extrapolate of 801 / 1133 nodes plus the
+# 1133-node mesh's shift to the 4x domain (the second reference above; it agreed with benchmarks.accuracy's to
+# <= 3.9e-5 on the cord at 31.1 N, 2.3e-5 on Fig. 1 and Fig. 9 B).  Its own uncertainty here: the change of the
+# extrapolate from 567 / 801 to 801 / 1133 nodes is 9.8e-5, and the raw changes of the two nested families (201 ->
+# 401 -> 801, 285 -> 567 -> 1133) fall at order ~1.55, under which the order-2 extrapolate sits ~1e-4 high
+# (measured on the ladder): 2e-4 covers both
+MU_REF_93_SLOW = 1.116020256631134
+REF_ERROR_93_SLOW = 2e-4
+
+
+def test_cord_estimate_sees_the_two_mesh_families():
+    # the ladder's sqrt-2 changes alternate in size here (7.3e-4, 1.0e-3, 2.2e-4, 3.1e-4, 1.1e-4 from 201 to 1133
+    # nodes): without the ratio-2 extrapolate's change, 285 nodes were accepted with an estimate of 8.6e-4 and an
+    # error of 1.05e-3 (over the request); with it the speed goes on to 567 nodes (error 3.0e-4, estimate 6.7e-4)
+    kw, psd, case = cylinders()["cord_93.3N_cylinder_3"]
+    c = adaptive_stribeck(SPEEDS[3:4], tol=1e-3, factors=factors(psd, kw["E_r"], case), case=case, **kw)
+    err = abs(c["mu"][0] / MU_REF_93_SLOW - 1)
+    assert err <= c["mu_error"][0] + REF_ERROR_93_SLOW, (err, c["mu_error"][0], c["nodes"][0])
+    assert err + REF_ERROR_93_SLOW <= 1e-3, (err, c["nodes"][0])
