@@ -170,7 +170,7 @@ def selected():
 
 
 def run():
-    from meanfield.adaptive import adaptive_stribeck
+    from meanfield.adaptive import AccuracyNotReached, adaptive_stribeck
 
     warnings.simplefilter("ignore", RuntimeWarning)  # re-formation warnings of the boundary regime (JFO)
     rows = []
@@ -181,7 +181,14 @@ def run():
     for name, (kw, psd_kw, case) in selected().items():
         kw = dict(kw, factors=factors(psd_kw, kw["E_r"], case), case=case)
         t = time.perf_counter()
-        c = adaptive_stribeck(SPEEDS, tol=TOL, **kw)
+        try:
+            c = adaptive_stribeck(SPEEDS, tol=TOL, **kw)
+            unreached = []
+        except AccuracyNotReached as e:  # reported, not hidden: the curve as far as max_nodes took it
+            c = e.table
+            unreached = [dict(speed=float(v), estimate=float(x)) for v, x in zip(e.speeds, e.estimates)]
+            print(f"{name:>24} tol {TOL:g} not reached within max_nodes at "
+                  + ", ".join(f"{u['speed']:.1e} m/s (estimate {u['estimate']:.2e})" for u in unreached), flush=True)
         secs = time.perf_counter() - t
         ref = reference(name, kw, start=c["results"])
         mu_ref = np.array(ref["mu"])
@@ -200,7 +207,7 @@ def run():
                    reference_error=u_ref.tolist(), estimate_max=float(c["mu_error"].max()), ref_mesh_error=ref_mesh,
                    error=err.tolist(), estimate=c["mu_error"].tolist(), domain_error=c["domain_error"].tolist(),
                    nodes=c["nodes"].tolist(), solves=int(c["solves"]), ref_nodes=ref["nodes"],
-                   ref_seconds=ref["seconds"], mu=c["mu"].tolist(), mu_ref=ref["mu"])
+                   ref_seconds=ref["seconds"], mu=c["mu"].tolist(), mu_ref=ref["mu"], unreached=unreached)
         rows.append(row)
         print(f"{name:>24} {row['max_error']:9.2e} {row['max_ratio']:11.2f} {miss.size:6d} {row['worst_speed']:7.0e} "
               f"{row['max_ratio_with_ref_error']:13.2f} {miss_u.size:6d} {row['estimate_max']:9.2e} "
