@@ -13,7 +13,7 @@ cylinder per scene variant, Persson (analytic) factors as the scenes build them 
 Reference, per cylinder and speed: the Richardson extrapolate of two meshes on a domain 4x longer than the
 default (inlet 16 l, outlet 6.4 l) whose spacing in the contact (|x| < l) is that of 401 and 801 nodes on the
 default domain (``_nodes_like``; 598 and 1197 nodes) -- 4x finer than the 201 nodes on which most adaptive speeds
-end (on Figs. 1 and 9 the finest reach 285; on the cord up to 567).  Richardson: the mesh error decays as n^-2 at
+end (on Figs. 1 and 9 the finest reach 285; on the cord up to 1601).  Richardson: the mesh error decays as n^-2 at
 every speed of Fig. 1 (meanfield.adaptive, measured ratios 4.2-4.5 per doubling), so the extrapolate of 401 / 801
 is good to well below the raw 801-node error; the table reports that raw error (``ref mesh``, |mu_801 / R - 1|).
 On the cord the local order fluctuates (1.1-2.1 in its mixed regime, measured) and that raw error reaches 1.1e-3
@@ -29,15 +29,26 @@ where it does not and the worst one, the same ratio with the reference's own err
 1|: what an order-2 extrapolate misses where the mesh converges at order 1, as in the boundary regime), and the
 seconds of the adaptive curve.
 
-Measured (README, "Adaptive accuracy"; acceptance from the fourth level, meanfield.adaptive.SETTLED_LEVELS): Fig.
-1 gamma = 1 2.9e-4, Fig. 9 case B 3.8e-4, the cord at 93.3 N (cylinder 3) 8.7e-4 (at 3.2e-5 m/s), the estimate
-bounding the error at every speed once the reference's own error is allowed for (max ratios 0.98, 0.88, 0.92);
-the cord at 31.1 N (cylinder 3) 9.6e-4 (at 3.2e-4 m/s), but its estimate low by 1.84x at 1e-4 m/s (7.3e-4 against
-4.0e-4; 1.09 with the reference's error): not yet honest there; at 155.5 N 5.9e-4 (ratio 0.62 with the reference's
-error), where the curve reaches 1133 nodes, finer than the reference's contact spacing, so there it is agreement;
-cylinder 1 at 93.3 N 4.2e-4 (estimate bounding it at every speed, max ratio 0.81).
-With three levels the cord missed: 1.65e-3 at 3.2e-2 m/s against an estimate of 3e-6, where 101 / 143 / 201 nodes
-looked order-2 consistent before the mesh was asymptotic (tests/test_accuracy_cord.py).
+Every cylinder pins ``regularisation="table"`` (the table's own gap cutoff, the convention the references were
+computed with); ``fig1_gamma_1_shear`` is Fig. 1 gamma = 1 with ``regularisation="shear-continuity"``.  A curve
+that raises ``AccuracyNotReached`` is reported (its speeds and estimates, ``unreached``) and verified as far as it
+went.
+
+Measured (README, "Adaptive accuracy"; acceptance from the fourth level, the estimate with the earlier and the
+ratio-2 changes of the extrapolate, meanfield.adaptive; one loaded run, ``BENCH_ACCURACY_CYLINDERS=fig1_gamma_0.1,
+fig1_gamma_1,fig1_gamma_10,fig1_gamma_1_shear,fig9_case_A,fig9_case_B,cord_31.1N_cylinder_3``, then
+``cord_93.3N_cylinder_2``): Fig. 1 gamma = 0.1 / 1 / 10 / 1 with the shear-continuity rim 2.9e-4 / 2.85e-4 /
+3.65e-4 / 2.7e-4, all on 201 nodes, the estimate low only at ~1e-5 in the boundary regime, where the reference's
+own error is as large (max ratios 0.83 / 0.98 / 1.02 / 0.75 with it allowed); Fig. 9 case A / B 3.8e-4 / 3.75e-4
+(max ratios 0.97 / 0.96); the cord at 31.1 N (cylinder 3) 7.3e-4 (max ratio 0.87; 1.84 with the rule before, 285
+nodes at 1e-4 m/s with an estimate of 4.0e-4); the cord at 93.3 N, cylinder 2 (gamma = 1/8): not verified, the
+curve stops at max_nodes = 1601 at 3.2e-5 and 1e-4 m/s (estimates 1.11e-3, 1.26e-3) and the reference is coarser
+than the curve there (its own error 3-9e-3).  The references agree with a second one (the Richardson extrapolate
+of 801 / 1133 nodes on the default domain plus the 1133-node mesh's shift to the 4x domain) to 2.3e-5 / 2.4e-5 /
+3.9e-5 on Fig. 1 gamma = 1, Fig. 9 B and the cord at 31.1 N.  References this session: 159-345 s on Figs. 1 and 9,
+590 s and 564 s on the cords.  With three levels the cord at 93.3 N missed: 1.65e-3 at 3.2e-2 m/s against an
+estimate of 3e-6, where 101 / 143 / 201 nodes looked order-2 consistent before the mesh was asymptotic
+(tests/test_accuracy_cord.py).
 
 Run: ``OMP_NUM_THREADS=1 python -m benchmarks accuracy`` (``BENCH_ACCURACY_CYLINDERS``: names, comma-separated).
 """
