@@ -26,7 +26,10 @@ extrapolate do not both vanish by chance (on that speed, from 71 nodes: 2.6e-3 /
 401 nodes against errors of 1.65e-3 / 5.6e-4 / 3.0e-4 from the reference of ``benchmarks/accuracy.py``).  From
 the fifth level on it is also the change before that, scaled alike (EARLIER_CHANGES): on the cord at 31.1 N the
 mesh changes alternate in size, and at 1e-4 m/s two small ones in a row let 285 nodes pass with an estimate of
-4.0e-4 and an error of 7.3e-4.  The ladder starts at 71 nodes (four levels end at 201, where most Fig. 1 speeds
+4.0e-4 and an error of 7.3e-4.  And from the fourth level the change of the ratio-2 extrapolate (levels k-2, k
+against k-3, k-1), which compares the ladder's two families of nearly nested meshes (cord at 93.3 N, 3.2e-5 m/s:
+285 nodes accepted with 8.6e-4 for an error of 1.05e-3 without it).  Figs. 1 and 9 take the same solves with both
+terms as without (benchmarks/accuracy.py).  The ladder starts at 71 nodes (four levels end at 201, where most Fig. 1 speeds
 ended before).  These are estimates, not bounds;
 ``benchmarks/accuracy.py`` measures the achieved total error on the paper's cylinders against a reference on a
 domain 4x as long with a mesh 4x finer (README, "Adaptive accuracy").
@@ -90,8 +93,8 @@ SETTLED_LEVELS = 4
 # O-ring cord at 31.1 N (cylinder 3), where the mesh changes alternate in size (at 1e-4 m/s: 1.5e-3, 2.9e-3, 9.1e-4,
 # 2.6e-4, 5.0e-4, 3.9e-4 relative from 71 to 567 nodes, measured): 285 nodes were accepted with an estimate of
 # 4.0e-4 and an error of 7.3e-4 against benchmarks.accuracy's reference (3.2e-4 m/s: 5.9e-4 against 9.6e-4).
-# With the third change both go on to 567 nodes or are bounded (max error / estimate 0.87, 1.42x the curve's
-# solve time; replayed on the recorded ladder, README "Adaptive accuracy")
+# With the third change 1e-4 m/s is bounded (estimate 8.4e-4, error / estimate 0.87) and 3.2e-4 m/s goes on to 567
+# nodes (error 1.2e-5); the curve took 55.9 s against 39.0 s (same process, README "Adaptive accuracy")
 EARLIER_CHANGES = 2
 # Richardson is linear: extrapolating every part of both bodies keeps mu = sum(parts) and eq 31 exact
 _EXTRAPOLATED = ("mu", *_PARTS, "mu_lower", *(f"{p}_lower" for p in _PARTS))
