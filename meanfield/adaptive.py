@@ -21,7 +21,7 @@ and where the local order still fluctuates that ratio can look order 2 by chance
 (cylinder 3) at 3.2e-2 m/s the local orders of consecutive triples of the ladder 71 .. 801 are 1.12, 2.08, 1.29,
 1.83, 1.48, 1.86 (measured), so 101 / 143 / 201 nodes looked order-2 consistent, the estimate was 3e-6 and the
 error 1.65e-3.  So a speed is accepted only from its fourth level on (SETTLED_LEVELS), and from there the estimate
-is also the previous change of the extrapolate scaled to the finest mesh at order 2: two changes of the
+is also the previous change of the extrapolate scaled to the finest mesh at order 1: two changes of the
 extrapolate do not both vanish by chance (on that speed, from 71 nodes: 2.6e-3 / 1.8e-3 / 5.5e-4 on 201 / 285 /
 401 nodes against errors of 1.65e-3 / 5.6e-4 / 3.0e-4 from the reference of ``benchmarks/accuracy.py``).  From
 the fifth level on it is also the change before that, scaled alike (EARLIER_CHANGES): on the cord at 31.1 N the
@@ -88,7 +88,7 @@ TWO_LEVEL_FACTOR = 2.0 ** 0.5
 # order of 101/143/201 nodes is 2.08 while the next triples give 1.29, 1.83, 1.48 (measured): accepted on three
 # levels, its estimate was 3e-6 and its error 1.6e-3
 SETTLED_LEVELS = 4
-# earlier changes of the extrapolate the estimate also takes, each scaled to the finest mesh at MESH_ORDER: the one
+# earlier changes of the extrapolate the estimate also takes, each scaled to the finest mesh (EARLIER_ORDERS): the one
 # before the last from the fourth level on, and the one before that from the fifth.  Two were not enough on the
 # O-ring cord at 31.1 N (cylinder 3), where the mesh changes alternate in size (at 1e-4 m/s: 1.5e-3, 2.9e-3, 9.1e-4,
 # 2.6e-4, 5.0e-4, 3.9e-4 relative from 71 to 567 nodes, measured): 285 nodes were accepted with an estimate of
@@ -96,6 +96,12 @@ SETTLED_LEVELS = 4
 # With the third change 1e-4 m/s is bounded (estimate 8.4e-4, error / estimate 0.87) and 3.2e-4 m/s goes on to 567
 # nodes (error 1.2e-5); the curve took 55.9 s against 39.0 s (same process, README "Adaptive accuracy")
 EARLIER_CHANGES = 2
+# the orders at which those changes are scaled to the finest mesh: the one before the last at order 1, the lowest at
+# which the ladder's meshes converge (the boundary regime, ~1.1; TWO_LEVEL_FACTOR), because at MESH_ORDER the cord
+# at 31.1 N, cylinder 1 (gamma = 8) was accepted on 285 nodes at 1e-4 m/s with 9.8e-4 for an error of 1.07e-3: its
+# raw changes -2.4e-3, -8.9e-4, -8.7e-4, -6.2e-4 from 143 to 401 nodes stall after 285 (measured); the one before
+# that at MESH_ORDER (two levels down, order 1 would double its share and is not needed on any measured cylinder)
+EARLIER_ORDERS = (1.0, MESH_ORDER)
 # Richardson is linear: extrapolating every part of both bodies keeps mu = sum(parts) and eq 31 exact
 _EXTRAPOLATED = ("mu", *_PARTS, "mu_lower", *(f"{p}_lower" for p in _PARTS))
 
@@ -294,7 +300,7 @@ def _extrapolate(levels):
     mu_n = mu + C n^-p (p free); where that fit fails -- the changes do not decay, or decay at an order below
     1/2, i.e. the meshes are not yet in the asymptotic range -- the sum of the last two changes.  Four or more
     (SETTLED_LEVELS): also the change of the extrapolate one level before, ``|R_{k-1} - R_{k-2}|``, scaled to this
-    mesh at MESH_ORDER -- the three-level fit sees one ratio of changes, which can look order 2 by chance where
+    mesh at order 1 (EARLIER_ORDERS) -- the three-level fit sees one ratio of changes, which can look order 2 by chance where
     the order still fluctuates (module docstring: the O-ring cord at 3.2e-2 m/s); two changes of the extrapolate
     cannot both vanish by chance there.  Five or more: also the one before that, ``|R_{k-2} - R_{k-3}|`` scaled
     at MESH_ORDER from its mesh to this one (EARLIER_CHANGES: where the changes alternate in size, as on the cord
@@ -317,7 +323,7 @@ def _extrapolate(levels):
         dev = abs(r2["mu"] - C * n2 ** -p - R["mu"])
     est = max(abs(R["mu"] - R_prev), dev)
     if len(levels) >= SETTLED_LEVELS:
-        # the EARLIER_CHANGES changes of the extrapolate before the last, each scaled to this mesh at MESH_ORDER
+        # the EARLIER_CHANGES changes of the extrapolate before the last, each scaled to this mesh (EARLIER_ORDERS)
         ns = [lv[0] for lv in levels]
         mus = [lv[1]["mu"] for lv in levels]
         K = len(levels) - 1
@@ -327,7 +333,7 @@ def _extrapolate(levels):
                 break
             change = (richardson(mus[i - 1], mus[i], ns[i - 1], ns[i])
                       - richardson(mus[i - 2], mus[i - 1], ns[i - 2], ns[i - 1]))
-            est = max(est, abs(change) * (ns[i] / ns[K]) ** MESH_ORDER)
+            est = max(est, abs(change) * (ns[i] / ns[K]) ** EARLIER_ORDERS[j - 1])
         # and the change of the extrapolate over twice the spacing (levels k-2, k against k-3, k-1): the ladder
         # is two families of nearly nested meshes (101, 201, 401, 801 and 143, 285, 567, 1133), and where their
         # errors differ the sqrt-2 changes alternate in size; each ratio-2 extrapolate stays in one family, so its

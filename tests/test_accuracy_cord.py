@@ -74,3 +74,21 @@ def test_cord_estimate_sees_the_two_mesh_families():
     err = abs(c["mu"][0] / MU_REF_93_SLOW - 1)
     assert err <= c["mu_error"][0] + REF_ERROR_93_SLOW, (err, c["mu_error"][0], c["nodes"][0])
     assert err + REF_ERROR_93_SLOW <= 1e-3, (err, c["nodes"][0])
+
+
+# the reference of benchmarks.accuracy for cord_31.1N_cylinder_1 (gamma = 8) at SPEEDS[4] = 1e-4 m/s (598 / 1197
+# nodes on the 4x domain, 345 s); the ladder reference (801 / 1133 nodes plus the 4x-domain shift, as above) is
+# 3.9e-5 below it (measured), the allowance here
+MU_REF_31_CYL1 = 1.070890300119419
+REF_AGREEMENT_31_CYL1 = 4e-5
+
+
+def test_cord_estimate_where_the_raw_changes_stall():
+    # raw changes -2.4e-3, -8.9e-4, -8.7e-4, -6.2e-4 from 143 to 401 nodes (measured): they fall like order ~3 up to
+    # 285 nodes and then stall.  With the previous change scaled at order 2, 285 nodes were accepted with an
+    # estimate of 9.8e-4 for an error of 1.07e-3 (over the request); at order 1 (EARLIER_ORDERS) it goes on to 567
+    kw, psd, case = cylinders()["cord_31.1N_cylinder_1"]
+    c = adaptive_stribeck(SPEEDS[4:5], tol=1e-3, factors=factors(psd, kw["E_r"], case), case=case, **kw)
+    err = abs(c["mu"][0] / MU_REF_31_CYL1 - 1)
+    assert err <= c["mu_error"][0] + REF_AGREEMENT_31_CYL1, (err, c["mu_error"][0], c["nodes"][0])
+    assert err + REF_AGREEMENT_31_CYL1 <= 1e-3, (err, c["nodes"][0])
