@@ -43,7 +43,7 @@ own error is as large (max ratios 0.80 / 0.96 / 0.96 / 0.73 with it allowed); Fi
 (max ratios 0.97 / 0.96); the cord at 31.1 N, cylinder 3 7.3e-4 (max ratio 0.87; 1.84 with the rule of cca66e5,
 285 nodes at 1e-4 m/s with an estimate of 4.0e-4), cylinder 1 7.4e-4 (0.95; before 1.07e-3 at 1e-4 m/s, ratio
 1.54); the cord at 93.3 N, cylinder 2 (gamma = 1/8): not verified, the curve stops at max_nodes = 1601 at 3.2e-5
-and 1e-4 m/s (estimates 1.11e-3, 1.26e-3) and the reference is coarser than the curve there (its own error
+and 1e-4 m/s (estimates 1.21e-3, 1.45e-3) and the reference is coarser than the curve there (its own error
 3-9e-3).  The references agree with a second one (the Richardson extrapolate
 of 801 / 1133 nodes on the default domain plus the 1133-node mesh's shift to the 4x domain) to 2.3e-5 / 2.4e-5 /
 3.9e-5 on Fig. 1 gamma = 1, Fig. 9 B and the cord at 31.1 N (cylinders 3 and 1).  References this session: 159-345
