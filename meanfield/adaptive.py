@@ -29,8 +29,8 @@ mesh changes alternate in size, and at 1e-4 m/s two small ones in a row let 285 
 4.0e-4 and an error of 7.3e-4.  And from the fourth level the change of the ratio-2 extrapolate (levels k-2, k
 against k-3, k-1), which compares the ladder's two families of nearly nested meshes (cord at 93.3 N, 3.2e-5 m/s:
 285 nodes accepted with 8.6e-4 for an error of 1.05e-3 without it).  Figs. 1 and 9 take the same solves with both
-terms as without (benchmarks/accuracy.py).  The ladder starts at 71 nodes (four levels end at 201, where most Fig. 1 speeds
-ended before).  These are estimates, not bounds;
+terms as without (benchmarks/accuracy.py).  The ladder starts at 71 nodes (four levels end at 201, where most
+Fig. 1 speeds ended before).  These are estimates, not bounds;
 ``benchmarks/accuracy.py`` measures the achieved total error on the paper's cylinders against a reference on a
 domain 4x as long with a mesh 4x finer (README, "Adaptive accuracy").
 Cost: the coarsest mesh is a Stribeck sweep (continuation along the speeds); every finer level starts each speed
@@ -300,9 +300,9 @@ def _extrapolate(levels):
     mu_n = mu + C n^-p (p free); where that fit fails -- the changes do not decay, or decay at an order below
     1/2, i.e. the meshes are not yet in the asymptotic range -- the sum of the last two changes.  Four or more
     (SETTLED_LEVELS): also the change of the extrapolate one level before, ``|R_{k-1} - R_{k-2}|``, scaled to this
-    mesh at order 1 (EARLIER_ORDERS) -- the three-level fit sees one ratio of changes, which can look order 2 by chance where
-    the order still fluctuates (module docstring: the O-ring cord at 3.2e-2 m/s); two changes of the extrapolate
-    cannot both vanish by chance there.  Five or more: also the one before that, ``|R_{k-2} - R_{k-3}|`` scaled
+    mesh at order 1 (EARLIER_ORDERS) -- the three-level fit sees one ratio of changes, which can look order 2 by
+    chance where the order still fluctuates (module docstring: the O-ring cord at 3.2e-2 m/s); two changes of the
+    extrapolate cannot both vanish by chance there.  Five or more: also the one before that, ``|R_{k-2} - R_{k-3}|`` scaled
     at MESH_ORDER from its mesh to this one (EARLIER_CHANGES: where the changes alternate in size, as on the cord
     at 31.1 N, two consecutive ones can both be small).  Four or more: also the change of the ratio-2
     extrapolate, ``|R(n_{k-2}, n_k) - R(n_{k-3}, n_{k-1})|``, which compares the ladder's two families of nested
