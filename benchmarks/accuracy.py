@@ -13,7 +13,7 @@ cylinder per scene variant, Persson (analytic) factors as the scenes build them 
 Reference, per cylinder and speed: the Richardson extrapolate of two meshes on a domain 4x longer than the
 default (inlet 16 l, outlet 6.4 l) whose spacing in the contact (|x| < l) is that of 401 and 801 nodes on the
 default domain (``_nodes_like``; 598 and 1197 nodes) -- 4x finer than the 201 nodes on which most adaptive speeds
-end (on Figs. 1 and 9 the finest reach 285; on the cord up to 567).  Richardson: the mesh error decays as n^-2 at
+end (on Figs. 1 and 9 the finest reach 285; on the cord up to 1601).  Richardson: the mesh error decays as n^-2 at
 every speed of Fig. 1 (meanfield.adaptive, measured ratios 4.2-4.5 per doubling), so the extrapolate of 401 / 801
 is good to well below the raw 801-node error; the table reports that raw error (``ref mesh``, |mu_801 / R - 1|).
 On the cord the local order fluctuates (1.1-2.1 in its mixed regime, measured) and that raw error reaches 1.1e-3
@@ -29,15 +29,28 @@ where it does not and the worst one, the same ratio with the reference's own err
 1|: what an order-2 extrapolate misses where the mesh converges at order 1, as in the boundary regime), and the
 seconds of the adaptive curve.
 
-Measured (README, "Adaptive accuracy"; acceptance from the fourth level, meanfield.adaptive.SETTLED_LEVELS): Fig.
-1 gamma = 1 2.9e-4, Fig. 9 case B 3.8e-4, the cord at 93.3 N (cylinder 3) 8.7e-4 (at 3.2e-5 m/s), the estimate
-bounding the error at every speed once the reference's own error is allowed for (max ratios 0.98, 0.88, 0.92);
-the cord at 31.1 N (cylinder 3) 9.6e-4 (at 3.2e-4 m/s), but its estimate low by 1.84x at 1e-4 m/s (7.3e-4 against
-4.0e-4; 1.09 with the reference's error): not yet honest there; at 155.5 N 5.9e-4 (ratio 0.62 with the reference's
-error), where the curve reaches 1133 nodes, finer than the reference's contact spacing, so there it is agreement;
-cylinder 1 at 93.3 N 4.2e-4 (estimate bounding it at every speed, max ratio 0.81).
-With three levels the cord missed: 1.65e-3 at 3.2e-2 m/s against an estimate of 3e-6, where 101 / 143 / 201 nodes
-looked order-2 consistent before the mesh was asymptotic (tests/test_accuracy_cord.py).
+Every cylinder pins ``regularisation="table"`` (the table's own gap cutoff, the convention the references were
+computed with); ``fig1_gamma_1_shear`` is Fig. 1 gamma = 1 with ``regularisation="shear-continuity"``.  A curve
+that raises ``AccuracyNotReached`` is reported (its speeds and estimates, ``unreached``) and verified as far as it
+went.
+
+Measured (README, "Adaptive accuracy"; acceptance from the fourth level, the estimate with the earlier and the
+ratio-2 changes of the extrapolate, meanfield.adaptive; one run, ``BENCH_ACCURACY_CYLINDERS=fig1_gamma_0.1,
+fig1_gamma_1,fig1_gamma_10,fig1_gamma_1_shear,fig9_case_A,fig9_case_B,cord_31.1N_cylinder_3,cord_31.1N_cylinder_1``,
+then ``cord_93.3N_cylinder_2,cord_31.1N_cylinder_2``): Fig. 1 gamma = 0.1 / 1 / 10 / 1 with the shear-continuity
+rim 2.9e-4 / 2.85e-4 / 3.65e-4 / 2.7e-4, all on 201 nodes, the estimate low only at ~1e-5 in the boundary regime, where the reference's
+own error is as large (max ratios 0.80 / 0.96 / 0.96 / 0.73 with it allowed); Fig. 9 case A / B 3.8e-4 / 3.75e-4
+(max ratios 0.97 / 0.96); the cord at 31.1 N, cylinder 3 7.3e-4 (max ratio 0.87; 1.84 with the rule of cca66e5,
+285 nodes at 1e-4 m/s with an estimate of 4.0e-4), cylinder 1 7.4e-4 (0.95; before 1.07e-3 at 1e-4 m/s, ratio
+1.54), cylinder 2 4.4e-4 (0.84; up to 1601 nodes, finer than the reference); the cord at 93.3 N, cylinder 2
+(gamma = 1/8): not verified, the curve stops at max_nodes = 1601 at 3.2e-5
+and 1e-4 m/s (estimates 1.21e-3, 1.45e-3) and the reference is coarser than the curve there (its own error
+3-9e-3).  The references agree with a second one (the Richardson extrapolate
+of 801 / 1133 nodes on the default domain plus the 1133-node mesh's shift to the 4x domain) to 2.3e-5 / 2.4e-5 /
+3.9e-5 on Fig. 1 gamma = 1, Fig. 9 B and the cord at 31.1 N (cylinders 3 and 1).  References this session: 159-345
+s on Figs. 1 and 9, 345-590 s on the cords.  With three levels the cord at 93.3 N missed: 1.65e-3 at 3.2e-2 m/s against an
+estimate of 3e-6, where 101 / 143 / 201 nodes looked order-2 consistent before the mesh was asymptotic
+(tests/test_accuracy_cord.py).
 
 Run: ``OMP_NUM_THREADS=1 python -m benchmarks accuracy`` (``BENCH_ACCURACY_CYLINDERS``: names, comma-separated).
 """
@@ -63,15 +76,21 @@ LENGTH = 0.040  # m, the O-ring cord of the experiment
 
 def cylinders() -> dict:
     """name -> (LineContact keywords without factors, PSD keywords, case)."""
-    fig1 = dict(radius=2.5e-3, load=200.0, E_r=6.67e6, eta=0.1)
+    # the rim regularisation pinned (the table's own gap cutoff, the paper's convention and the one the references
+    # were computed with), so that a change of LineContact's default does not change what is verified
+    fig1 = dict(radius=2.5e-3, load=200.0, E_r=6.67e6, eta=0.1, regularisation="table")
     fig1_psd = dict(q0=2e3, qr=2e4, hurst=0.8, hrms=10e-6, rms_slope=1.5)
-    fig9 = dict(radius=2.5e-3, load=100.0, E_r=6.67e6, eta=0.1, tau1=1e6)
+    fig9 = dict(radius=2.5e-3, load=100.0, E_r=6.67e6, eta=0.1, tau1=1e6, regularisation="table")
     fig9_psd = dict(q0=2e3, qr=2e5, q1=7.8e9, hurst=0.8, hrms=1e-6)
-    cord = dict(radius=2.5e-3, E_r=12e6, eta=0.120, tau1=13.5e6)
+    cord = dict(radius=2.5e-3, E_r=12e6, eta=0.120, tau1=13.5e6, regularisation="table")
     cord_psd = dict(q0=2e3, qr=2e5, hurst=0.8, hrms=0.6e-6, rms_slope=1.3)
     out = {}
     for g, tau in ((0.1, 10e6), (1.0, 5e6), (10.0, 2.5e6)):
         out[f"fig1_gamma_{g:g}"] = (dict(fig1, tau1=tau), dict(fig1_psd, tripp=g), "A")
+    # the same cylinder with the rim where the Newtonian wall stress reaches tau1 (u_c = max(eta v / tau1, 1 nm),
+    # docs/theory.md, §Regularisation of the rim): the cutoff, and so the factors, change with speed
+    out["fig1_gamma_1_shear"] = (dict(out["fig1_gamma_1"][0], regularisation="shear-continuity"),
+                                 out["fig1_gamma_1"][1], "A")
     out["fig9_case_A"] = (fig9, fig9_psd, "A")
     out["fig9_case_B"] = (fig9, fig9_psd, "B")
     for force in (31.1, 93.3, 155.5):
@@ -164,7 +183,7 @@ def selected():
 
 
 def run():
-    from meanfield.adaptive import adaptive_stribeck
+    from meanfield.adaptive import AccuracyNotReached, adaptive_stribeck
 
     warnings.simplefilter("ignore", RuntimeWarning)  # re-formation warnings of the boundary regime (JFO)
     rows = []
@@ -175,7 +194,14 @@ def run():
     for name, (kw, psd_kw, case) in selected().items():
         kw = dict(kw, factors=factors(psd_kw, kw["E_r"], case), case=case)
         t = time.perf_counter()
-        c = adaptive_stribeck(SPEEDS, tol=TOL, **kw)
+        try:
+            c = adaptive_stribeck(SPEEDS, tol=TOL, **kw)
+            unreached = []
+        except AccuracyNotReached as e:  # reported, not hidden: the curve as far as max_nodes took it
+            c = e.table
+            unreached = [dict(speed=float(v), estimate=float(x)) for v, x in zip(e.speeds, e.estimates)]
+            print(f"{name:>24} tol {TOL:g} not reached within max_nodes at "
+                  + ", ".join(f"{u['speed']:.1e} m/s (estimate {u['estimate']:.2e})" for u in unreached), flush=True)
         secs = time.perf_counter() - t
         ref = reference(name, kw, start=c["results"])
         mu_ref = np.array(ref["mu"])
@@ -194,7 +220,7 @@ def run():
                    reference_error=u_ref.tolist(), estimate_max=float(c["mu_error"].max()), ref_mesh_error=ref_mesh,
                    error=err.tolist(), estimate=c["mu_error"].tolist(), domain_error=c["domain_error"].tolist(),
                    nodes=c["nodes"].tolist(), solves=int(c["solves"]), ref_nodes=ref["nodes"],
-                   ref_seconds=ref["seconds"], mu=c["mu"].tolist(), mu_ref=ref["mu"])
+                   ref_seconds=ref["seconds"], mu=c["mu"].tolist(), mu_ref=ref["mu"], unreached=unreached)
         rows.append(row)
         print(f"{name:>24} {row['max_error']:9.2e} {row['max_ratio']:11.2f} {miss.size:6d} {row['worst_speed']:7.0e} "
               f"{row['max_ratio_with_ref_error']:13.2f} {miss_u.size:6d} {row['estimate_max']:9.2e} "

@@ -31,3 +31,64 @@ def test_cord_estimate_is_honest_where_the_coarse_ladder_is_pre_asymptotic():
     # on the error itself, and the reference's raw fine mesh is within 4.6e-4 of it)
     assert err <= 1e-3, (err, c["nodes"][0])
     assert c["mu_error"][0] <= 1e-3 and np.isfinite(c["mu_error"][0])
+
+
+# the references of benchmarks.accuracy for cord_31.1N_cylinder_3 at SPEEDS[4:6] = 1e-4, 3.16e-4 m/s (598 / 1197
+# nodes on the 4x domain, 590 s).  A second reference, built differently -- the Richardson extrapolate of 801 /
+# 1133 nodes on the default domain plus the shift of the 1133-node mesh continued to a 4x domain
+# (meanfield.adaptive.extend_nodes) -- gives 1.276472 / 1.152121: within 4.0e-6 / 9.8e-6 of these (measured), so
+# the references' own error here is ~1e-5, not the 2.7e-4 / 4.7e-4 of the 2 |mu_1197 / R - 1| allowance
+MU_REF_31 = np.array([1.2764775764243848, 1.152132694918897])
+REF_AGREEMENT_31 = 1e-5  # the two references' largest measured disagreement at these speeds
+
+
+def test_cord_estimate_is_honest_where_the_mesh_changes_alternate():
+    # cord at 31.1 N, cylinder 3: the mesh changes of mu alternate in size (1e-4 m/s: 1.5e-3, 2.9e-3, 9.1e-4, 2.6e-4,
+    # 5.0e-4, 3.9e-4 from 71 to 567 nodes), so two consecutive changes of the extrapolate can both be small.  With
+    # two changes (the rule before EARLIER_CHANGES = 2) 285 nodes were accepted at both speeds with estimates of
+    # 4.0e-4 / 5.9e-4 against errors of 7.3e-4 / 9.6e-4 (ratios 1.84 / 1.63, measured): this fails on that rule by
+    # far more than the references' disagreement, which is the only allowance added here
+    kw, psd, case = cylinders()["cord_31.1N_cylinder_3"]
+    c = adaptive_stribeck(SPEEDS[4:6], tol=1e-3, factors=factors(psd, kw["E_r"], case), case=case, **kw)
+    err = np.abs(c["mu"] / MU_REF_31 - 1)
+    assert np.all(err <= c["mu_error"] + REF_AGREEMENT_31), (err, c["mu_error"], c["nodes"])
+    assert np.all(err <= 1e-3) and np.all(c["mu_error"] <= 1e-3), (err, c["mu_error"])
+
+
+# the cord at 93.3 N, cylinder 3, at SPEEDS[3] = 3.16e-5 m/s: the Richardson extrapolate of 801 / 1133 nodes plus the
+# 1133-node mesh's shift to the 4x domain (the second reference above; it agreed with benchmarks.accuracy's to
+# <= 3.9e-5 on the cord at 31.1 N, 2.3e-5 on Fig. 1 and Fig. 9 B).  Its own uncertainty here: the change of the
+# extrapolate from 567 / 801 to 801 / 1133 nodes is 9.8e-5, and the raw changes of the two nested families (201 ->
+# 401 -> 801, 285 -> 567 -> 1133) fall at order ~1.55, under which the order-2 extrapolate sits ~1e-4 high
+# (measured on the ladder): 2e-4 covers both
+MU_REF_93_SLOW = 1.116020256631134
+REF_ERROR_93_SLOW = 2e-4
+
+
+def test_cord_estimate_sees_the_two_mesh_families():
+    # the ladder's sqrt-2 changes alternate in size here (7.3e-4, 1.0e-3, 2.2e-4, 3.1e-4, 1.1e-4 from 201 to 1133
+    # nodes): without the ratio-2 extrapolate's change, 285 nodes were accepted with an estimate of 8.6e-4 and an
+    # error of 1.05e-3 (over the request); with it the speed goes on to 567 nodes (error 3.0e-4, estimate 6.7e-4)
+    kw, psd, case = cylinders()["cord_93.3N_cylinder_3"]
+    c = adaptive_stribeck(SPEEDS[3:4], tol=1e-3, factors=factors(psd, kw["E_r"], case), case=case, **kw)
+    err = abs(c["mu"][0] / MU_REF_93_SLOW - 1)
+    assert err <= c["mu_error"][0] + REF_ERROR_93_SLOW, (err, c["mu_error"][0], c["nodes"][0])
+    assert err + REF_ERROR_93_SLOW <= 1e-3, (err, c["nodes"][0])
+
+
+# the reference of benchmarks.accuracy for cord_31.1N_cylinder_1 (gamma = 8) at SPEEDS[4] = 1e-4 m/s (598 / 1197
+# nodes on the 4x domain, 345 s); the ladder reference (801 / 1133 nodes plus the 4x-domain shift, as above) is
+# 3.9e-5 below it (measured), the allowance here
+MU_REF_31_CYL1 = 1.070890300119419
+REF_AGREEMENT_31_CYL1 = 4e-5
+
+
+def test_cord_estimate_where_the_raw_changes_stall():
+    # raw changes -2.4e-3, -8.9e-4, -8.7e-4, -6.2e-4 from 143 to 401 nodes (measured): they fall like order ~3 up to
+    # 285 nodes and then stall.  With the previous change scaled at order 2, 285 nodes were accepted with an
+    # estimate of 9.8e-4 for an error of 1.07e-3 (over the request); at order 1 (EARLIER_ORDERS) it goes on to 567
+    kw, psd, case = cylinders()["cord_31.1N_cylinder_1"]
+    c = adaptive_stribeck(SPEEDS[4:5], tol=1e-3, factors=factors(psd, kw["E_r"], case), case=case, **kw)
+    err = abs(c["mu"][0] / MU_REF_31_CYL1 - 1)
+    assert err <= c["mu_error"][0] + REF_AGREEMENT_31_CYL1, (err, c["mu_error"][0], c["nodes"][0])
+    assert err + REF_AGREEMENT_31_CYL1 <= 1e-3, (err, c["nodes"][0])
