@@ -39,7 +39,7 @@ ratio-2 changes of the extrapolate, meanfield.adaptive; one run, ``BENCH_ACCURAC
 fig1_gamma_1,fig1_gamma_10,fig1_gamma_1_shear,fig9_case_A,fig9_case_B,cord_31.1N_cylinder_3,cord_31.1N_cylinder_1``,
 then ``cord_93.3N_cylinder_2,cord_31.1N_cylinder_2``): Fig. 1 gamma = 0.1 / 1 / 10 / 1 with the shear-continuity
 rim 2.9e-4 / 2.85e-4 / 3.65e-4 / 2.7e-4, all on 201 nodes, the estimate low only at ~1e-5 in the boundary regime, where the reference's
-own error is as large (max ratios 0.80 / 0.96 / 0.96 / 0.73 with it allowed); Fig. 9 case A / B 3.8e-4 / 3.75e-4
+own error is as large (max ratios 0.80 / 0.96 / 0.96 / 0.97 with it allowed; the shear row re-run on the final stress law); Fig. 9 case A / B 3.8e-4 / 3.75e-4
 (max ratios 0.97 / 0.96); the cord at 31.1 N, cylinder 3 7.3e-4 (max ratio 0.87; 1.84 with the rule of cca66e5,
 285 nodes at 1e-4 m/s with an estimate of 4.0e-4), cylinder 1 7.4e-4 (0.95; before 1.07e-3 at 1e-4 m/s, ratio
 1.54), cylinder 2 4.4e-4 (0.84; up to 1601 nodes, finer than the reference); the cord at 93.3 N, cylinder 2
