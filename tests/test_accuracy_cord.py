@@ -20,9 +20,22 @@ MU_REF_FINE = 0.27301975019822405
 REF_ERROR = 2 * abs(MU_REF_FINE / MU_REF - 1)
 
 
+def _cord_curve(name, speeds):
+    """The adaptive curve at tol 1e-3 of a cord cylinder of benchmarks.accuracy at ``speeds``."""
+    kw, psd, case = cylinders()[name]
+    return adaptive_stribeck(speeds, tol=1e-3, factors=factors(psd, kw["E_r"], case), case=case, **kw)
+
+
+def _bounded(name, speed_index, mu_ref, allowance):
+    """Solve one speed; its estimate must bound the error up to ``allowance`` and the request must hold with it."""
+    c = _cord_curve(name, SPEEDS[speed_index:speed_index + 1])
+    err = abs(c["mu"][0] / mu_ref - 1)
+    assert err <= c["mu_error"][0] + allowance, (err, c["mu_error"][0], c["nodes"][0])
+    assert err + allowance <= 1e-3, (err, c["nodes"][0])
+
+
 def test_cord_estimate_is_honest_where_the_coarse_ladder_is_pre_asymptotic():
-    kw, psd, case = cylinders()["cord_93.3N_cylinder_3"]
-    c = adaptive_stribeck(SPEEDS[9:10], tol=1e-3, factors=factors(psd, kw["E_r"], case), case=case, **kw)
+    c = _cord_curve("cord_93.3N_cylinder_3", SPEEDS[9:10])
     err = abs(c["mu"][0] / MU_REF - 1)
     # the estimate bounds the achieved error up to the reference's own (the three-level estimate: 3e-6 against
     # 1.65e-3, so this fails on it by 2x even with the reference's whole allowance)
@@ -48,8 +61,7 @@ def test_cord_estimate_is_honest_where_the_mesh_changes_alternate():
     # two changes (the rule before EARLIER_CHANGES = 2) 285 nodes were accepted at both speeds with estimates of
     # 4.0e-4 / 5.9e-4 against errors of 7.3e-4 / 9.6e-4 (ratios 1.84 / 1.63, measured): this fails on that rule by
     # far more than the references' disagreement, which is the only allowance added here
-    kw, psd, case = cylinders()["cord_31.1N_cylinder_3"]
-    c = adaptive_stribeck(SPEEDS[4:6], tol=1e-3, factors=factors(psd, kw["E_r"], case), case=case, **kw)
+    c = _cord_curve("cord_31.1N_cylinder_3", SPEEDS[4:6])
     err = np.abs(c["mu"] / MU_REF_31 - 1)
     assert np.all(err <= c["mu_error"] + REF_AGREEMENT_31), (err, c["mu_error"], c["nodes"])
     assert np.all(err <= 1e-3) and np.all(c["mu_error"] <= 1e-3), (err, c["mu_error"])
@@ -69,11 +81,7 @@ def test_cord_estimate_sees_the_two_mesh_families():
     # the ladder's sqrt-2 changes alternate in size here (7.3e-4, 1.0e-3, 2.2e-4, 3.1e-4, 1.1e-4 from 201 to 1133
     # nodes): without the ratio-2 extrapolate's change, 285 nodes were accepted with an estimate of 8.6e-4 and an
     # error of 1.05e-3 (over the request); with it the speed goes on to 567 nodes (error 3.0e-4, estimate 6.7e-4)
-    kw, psd, case = cylinders()["cord_93.3N_cylinder_3"]
-    c = adaptive_stribeck(SPEEDS[3:4], tol=1e-3, factors=factors(psd, kw["E_r"], case), case=case, **kw)
-    err = abs(c["mu"][0] / MU_REF_93_SLOW - 1)
-    assert err <= c["mu_error"][0] + REF_ERROR_93_SLOW, (err, c["mu_error"][0], c["nodes"][0])
-    assert err + REF_ERROR_93_SLOW <= 1e-3, (err, c["nodes"][0])
+    _bounded("cord_93.3N_cylinder_3", 3, MU_REF_93_SLOW, REF_ERROR_93_SLOW)
 
 
 # the reference of benchmarks.accuracy for cord_31.1N_cylinder_1 (gamma = 8) at SPEEDS[4] = 1e-4 m/s (598 / 1197
@@ -87,8 +95,4 @@ def test_cord_estimate_where_the_raw_changes_stall():
     # raw changes -2.4e-3, -8.9e-4, -8.7e-4, -6.2e-4 from 143 to 401 nodes (measured): they fall like order ~3 up to
     # 285 nodes and then stall.  With the previous change scaled at order 2, 285 nodes were accepted with an
     # estimate of 9.8e-4 for an error of 1.07e-3 (over the request); at order 1 (EARLIER_ORDERS) it goes on to 567
-    kw, psd, case = cylinders()["cord_31.1N_cylinder_1"]
-    c = adaptive_stribeck(SPEEDS[4:5], tol=1e-3, factors=factors(psd, kw["E_r"], case), case=case, **kw)
-    err = abs(c["mu"][0] / MU_REF_31_CYL1 - 1)
-    assert err <= c["mu_error"][0] + REF_AGREEMENT_31_CYL1, (err, c["mu_error"][0], c["nodes"][0])
-    assert err + REF_AGREEMENT_31_CYL1 <= 1e-3, (err, c["nodes"][0])
+    _bounded("cord_31.1N_cylinder_1", 4, MU_REF_31_CYL1, REF_AGREEMENT_31_CYL1)
