@@ -32,6 +32,35 @@ def test_log_kernel_is_exact_for_hat_functions():
             assert K[i, j] == pytest.approx(val, abs=1e-11)  # closed form vs adaptive quadrature
 
 
+def test_log_kernel_keeps_its_digits_far_from_small_segments():
+    # the far-field points of the line contact's tails lie up to ~700 x the domain's end away from cells of
+    # ~1e-3 of it; global antiderivatives lost (|x| / h)^2 in round-off there (2e-6 relative, measured).  Against
+    # 40-digit quadrature of the hat integrals; 1e-12 allows the near-segment antiderivatives' cancellation
+    # (<= 81, meanfield.elastic1d.NEAR) times the 1e-16 of each term
+    mpmath = pytest.importorskip("mpmath")
+    mpmath.mp.dps = 40
+    rng = np.random.default_rng(1)
+    X = np.sort(rng.uniform(-30.0, 3.0, 60))
+    X = np.concatenate([X, X[-1] + np.cumsum(np.full(5, 1e-4))])  # a cluster of tiny cells at the end
+    at = np.concatenate([X[-1] / np.array([1.0, 0.1, 0.01, 0.0014]), X[[0, 7, 30]], [X[-1] + 5e-5, -1e3]])
+    K = log_kernel(X, at=at)
+
+    def exact(x, j):
+        x, tot = mpmath.mpf(x), mpmath.mpf(0)
+        for lo, hi in ((j - 1, j), (j, j + 1)):
+            if lo < 0 or hi > X.size - 1:
+                continue
+            a, b = mpmath.mpf(X[lo]), mpmath.mpf(X[hi])
+            w = (lambda t: (t - a) / (b - a)) if hi == j else (lambda t: (b - t) / (b - a))
+            tot += mpmath.quad(lambda t: w(t) * mpmath.log(abs(t - x)), [a, x, b] if a < x < b else [a, b])
+        return float(tot)
+
+    for i in range(at.size):
+        for j in (0, 1, 30, X.size - 3, X.size - 2, X.size - 1):
+            e = exact(at[i], j)
+            assert K[i, j] == pytest.approx(e, rel=1e-12, abs=1e-15 * abs(X[1] - X[0]))
+
+
 def test_rigid_isoviscous_limit_is_martin():
     martin = 4.895 * ETA * (0.1 / 2) * R / W  # docs/theory.md, §Rigid isoviscous: w h0 = 4.895 eta u_m R (Reynolds outlet)
     err = []
