@@ -248,8 +248,12 @@ def cavity_fraction(P, U, f, J, wet, *, S, cavitation):
     cav = np.zeros(n, bool)
     # a cavity creates flux (the Reynolds residual's active side): beyond 1e-6 of the throughput, 100x the
     # Newton tolerance on flux defects, so that round-off at the fully flooded inlet of a slow contact (P and
-    # its residual both ~0 there) is not taken for a cavity (measured: E_r = 1 MPa, 1 mPa s, 1e-7 m/s)
-    created = np.diff(J) > 1e-6 * np.abs(J).max()
+    # its residual both ~0 there) is not taken for a cavity (measured: E_r = 1 MPa, 1 mPa s, 1e-7 m/s).  The
+    # throughput is the inlet face's flux, not the largest one: a cavity's flux grows with its gap, so the largest
+    # is at a long outlet's end, and against it the slow cavities of a fine mesh (1e-2 of the throughput per cell
+    # at 1e-5 m/s on the paper's smooth cylinder, 801 nodes) were taken for full film, theta = 1, on the 4x
+    # domain of meanfield.adaptive: a shift of mu by +1.2e-3 that was the detection's, not the domain's (measured)
+    created = np.diff(J) > 1e-6 * abs(J[0])
     cav[1:-1] = ~wet & created
     cav[-1] = cav[-2]
     starts = np.nonzero(cav[1:] & ~cav[:-1])[0] + 1
