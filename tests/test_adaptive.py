@@ -98,3 +98,25 @@ def test_total_estimate_bounds_the_error_against_a_longer_domain_and_a_finer_mes
         allowance = c["mu_error"][k] + abs(raw - ref.mu) / 15 / abs(ref.mu)
         err = abs(c["mu"][k] / ref.mu - 1)
         assert err <= allowance, (v, err, c["mu_error"][k], allowance)
+
+
+def test_the_longer_domain_check_sees_slow_cavities_as_cavities():
+    # the smooth paper cylinder at 1e-5 m/s (soft EHL, M ~ 1e3): all its friction is the film's Couette stress, and
+    # just past the outlet constriction each cell of an 801-node mesh creates ~1e-2 of the throughput.  On the 4x
+    # domain of the adaptive check the cavity detection once measured that against the largest flux, at the far
+    # outlet's end (gap ~1e3 x the contact's), took those cells for full film (theta = 1 at p = 0) and shifted mu by
+    # +1.2e-3: a "domain error" that was the detection's.  The same nodes continued to the longer domain change mu by
+    # -1.7e-6 / -5.5e-7 / -1.2e-7 on 201 / 401 / 801 nodes (measured, ~n^-2: the far inlet's discretisation), so
+    # 1e-5 is 80x the measured shift and 100x below the error.  The fluid fractions on the common nodes differ by
+    # 2.8e-6 (measured: theta = q / C inherits the gaps' 3e-6, the far fields' deflection), where the error put 1 in
+    # place of 0.7-0.98: 1e-4
+    from meanfield.adaptive import _LongerDomain, _warm
+
+    kw = dict(radius=2.5e-3, load=100.0, E_r=6.67e6, eta=0.1)
+    r = LineContact(nodes=801, **kw).solve(1e-5)
+    rl = _warm(_LongerDomain(nodes=801, factor=4.0, **kw), 1e-5, r)
+    assert abs(rl.mu / r.mu - 1) < 1e-5
+    i0 = int(np.searchsorted(rl.x, r.x[0]))
+    assert np.allclose(rl.x[i0:i0 + r.x.size], r.x, rtol=0, atol=1e-15)
+    assert np.max(np.abs(rl.info["theta"][i0:i0 + r.x.size] - r.info["theta"])) < 1e-4
+    assert np.min(r.info["theta"]) < 0.5  # the outlet does cavitate: the check is not vacuous
