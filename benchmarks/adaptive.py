@@ -21,6 +21,9 @@ most the adaptive one is the cost at equal error, and ``ratio`` = its seconds ov
 adaptive scheme is cheaper).  Where no uniform pair is as accurate, the most accurate one is named and the ratio
 is marked as a lower bound.
 
+Timing: every strategy runs ``BENCH_ADAPTIVE_REPEATS`` (default 2) times, the repetitions interleaved (all
+strategies, then all in reverse order), and its time is the fastest: the shared machine's load changes within a run.
+
 Run: ``OMP_NUM_THREADS=1 python -m benchmarks adaptive``.
 """
 from __future__ import annotations
@@ -48,7 +51,16 @@ def _fig1():
     return out
 
 
-def run(speeds=None):
+REPEATS = 2  # interleaved repetitions (BENCH_ADAPTIVE_REPEATS); each strategy's time is its fastest
+
+
+def run(speeds=None, repeats=None):
+    """Every strategy ``repeats`` times, the repetitions interleaved (all strategies, then all again in the reverse
+    order): the shared machine's load changes over minutes (one run of the same code gave uniform rows 2-3x slower
+    than the adaptive rows that ran after a neighbour's job ended), and the fastest of interleaved repetitions is
+    what each strategy costs on the same machine state."""
+    import os
+
     from meanfield.adaptive import DOMAIN_FACTOR, _LongerDomain, _warm, adaptive_stribeck, richardson
     from meanfield.linecontact import LineContact
 
@@ -56,6 +68,7 @@ def run(speeds=None):
 
     warnings.simplefilter("ignore", RuntimeWarning)  # re-formation warnings of the boundary regime (JFO)
     speeds = SPEEDS if speeds is None else np.asarray(speeds)
+    repeats = int(os.environ.get("BENCH_ADAPTIVE_REPEATS", REPEATS)) if repeats is None else int(repeats)
     scenes = _fig1()
     ref = {g: np.array(reference(name, kw, speeds)["mu"]) for g, (name, kw) in scenes.items()}
     for _, kw in scenes.values():
@@ -64,51 +77,63 @@ def run(speeds=None):
     def err(curves):
         return max(float(np.max(np.abs(curves[g] / ref[g] - 1))) for g in VARIANTS)
 
-    rows = []
-    sweep = {}
-    for a, b in PAIRS:  # uniform Richardson, plain sweeps (a sweep on a mesh already timed is reused)
-        for n in (a, b):
-            if n not in sweep:
-                t = time.perf_counter()
-                c = {g: LineContact(nodes=n, **kw).stribeck(speeds) for g, (_, kw) in scenes.items()}
-                sweep[n] = (time.perf_counter() - t, c)
-        secs = sweep[a][0] + sweep[b][0]
-        e = err({g: richardson(sweep[a][1][g]["mu"], sweep[b][1][g]["mu"], a, b) for g in VARIANTS})
-        rows.append(dict(strategy=f"uniform Richardson {a}+{b}", kind="uniform", seconds=secs, error=e))
-        # the same pair with the second mesh warm-started from the first, speed by speed
-        t = time.perf_counter()
-        mu_b = {}
-        for g, (_, kw) in scenes.items():
-            lc = LineContact(nodes=b, **kw)
-            mu_b[g] = np.array([_warm(lc, v, r).mu for v, r in zip(speeds, sweep[a][1][g]["results"])])
-        secs_w = sweep[a][0] + time.perf_counter() - t
-        e = err({g: richardson(sweep[a][1][g]["mu"], mu_b[g], a, b) for g in VARIANTS})
-        rows.append(dict(strategy=f"uniform Richardson {a}+{b}, warm", kind="uniform", seconds=secs_w, error=e))
-    for a, b in PAIRS[:2]:  # the same on the 4x domain: the default meshes continued (meanfield.adaptive.extend_nodes)
-        t = time.perf_counter()
+    def sweeps(n):
+        return {g: LineContact(nodes=n, **kw).stribeck(speeds) for g, (_, kw) in scenes.items()}
+
+    def uniform(a, b, warm):
+        first = sweeps(a)
+        if warm:  # the second mesh started at each speed from the first mesh's solution (as the adaptive ladder)
+            mu_b = {}
+            for g, (_, kw) in scenes.items():
+                lc = LineContact(nodes=b, **kw)
+                mu_b[g] = np.array([_warm(lc, v, r).mu for v, r in zip(speeds, first[g]["results"])])
+        else:
+            second = sweeps(b)
+            mu_b = {g: second[g]["mu"] for g in VARIANTS}
+        return dict(error=err({g: richardson(first[g]["mu"], mu_b[g], a, b) for g in VARIANTS}))
+
+    def longer(a, b):  # the same on the 4x domain: the default meshes continued (meanfield.adaptive.extend_nodes)
         mu_l = {}
         for g, (_, kw) in scenes.items():
             first = _LongerDomain(nodes=a, factor=DOMAIN_FACTOR, **kw).stribeck(speeds)["results"]
             lc = _LongerDomain(nodes=b, factor=DOMAIN_FACTOR, **kw)
             second = [_warm(lc, v, r) for v, r in zip(speeds, first)]
             mu_l[g] = richardson(np.array([r.mu for r in first]), np.array([r.mu for r in second]), a, b)
-        rows.append(dict(strategy=f"uniform Richardson {a}+{b}, 4x domain, warm", kind="uniform",
-                         seconds=time.perf_counter() - t, error=err(mu_l)))
-    for n, (secs, c) in sorted(sweep.items()):
-        rows.append(dict(strategy=f"fixed {n}", kind="fixed", seconds=secs,
-                         error=err({g: c[g]["mu"] for g in VARIANTS})))
-    for tol in TOLS:
-        t = time.perf_counter()
+        return dict(error=err(mu_l))
+
+    def fixed(n):
+        c = sweeps(n)
+        return dict(error=err({g: c[g]["mu"] for g in VARIANTS}))
+
+    def adaptive(tol):
         curves = {g: adaptive_stribeck(speeds, tol=tol, **kw) for g, (_, kw) in scenes.items()}
-        secs = time.perf_counter() - t
-        e = err({g: c["mu"] for g, c in curves.items()})
-        est = max(float(c["mu_error"].max()) for c in curves.values())
-        bounded = all(bool(np.all(np.abs(c["mu"] / ref[g] - 1) <= c["mu_error"])) for g, c in curves.items())
         nodes = np.concatenate([c["nodes"] for c in curves.values()])
-        rows.append(dict(strategy=f"adaptive tol {tol:g}", kind="adaptive", tol=tol, seconds=secs, error=e,
-                         estimate=est, estimate_bounds_error=bounded,
-                         solves=int(sum(c["solves"] for c in curves.values())),
-                         nodes_min=int(nodes.min()), nodes_max=int(nodes.max())))
+        return dict(tol=tol, error=err({g: c["mu"] for g, c in curves.items()}),
+                    estimate=max(float(c["mu_error"].max()) for c in curves.values()),
+                    estimate_bounds_error=all(bool(np.all(np.abs(c["mu"] / ref[g] - 1) <= c["mu_error"]))
+                                              for g, c in curves.items()),
+                    solves=int(sum(c["solves"] for c in curves.values())),
+                    nodes_min=int(nodes.min()), nodes_max=int(nodes.max()))
+
+    strategies = []
+    for a, b in PAIRS:
+        strategies.append((f"uniform Richardson {a}+{b}", "uniform", lambda a=a, b=b: uniform(a, b, False)))
+        strategies.append((f"uniform Richardson {a}+{b}, warm", "uniform", lambda a=a, b=b: uniform(a, b, True)))
+    for a, b in PAIRS[:2]:
+        strategies.append((f"uniform Richardson {a}+{b}, 4x domain, warm", "uniform", lambda a=a, b=b: longer(a, b)))
+    for n in sorted({n for pair in PAIRS for n in pair}):
+        strategies.append((f"fixed {n}", "fixed", lambda n=n: fixed(n)))
+    for tol in TOLS:
+        strategies.append((f"adaptive tol {tol:g}", "adaptive", lambda tol=tol: adaptive(tol)))
+    times = {name: [] for name, _, _ in strategies}
+    out = {}
+    for rep in range(repeats):
+        for name, kind, fn in (strategies if rep % 2 == 0 else strategies[::-1]):
+            t = time.perf_counter()
+            res = fn()
+            times[name].append(time.perf_counter() - t)
+            out[name] = dict(strategy=name, kind=kind, **res)
+    rows = [dict(out[name], seconds=min(times[name]), repeats_seconds=times[name]) for name, _, _ in strategies]
     uniform = [r for r in rows if r["kind"] == "uniform"]
     for r in rows:
         if r["kind"] != "adaptive":
