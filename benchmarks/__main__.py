@@ -45,7 +45,7 @@ BENCHMARKS = {
     "meanfield": ("Persson u(p) and a 200-row analytic factor table over 6.6 decades, time against error", {}),
     "linecontact": ("a 100-speed Stribeck curve, smooth and on Persson factors, time against error in mu", {}),
     "adaptive": ("the paper's Fig. 1 study: adaptive meshes against the best uniform Richardson at equal total error",
-                 {}),
+                 {"BENCH_ADAPTIVE_REPEATS": "interleaved repetitions of every strategy, the fastest kept (default 2)"}),
     "accuracy": ("adaptive Stribeck curves at tol 1e-3 on the paper's cylinders against a 4x domain, 4x mesh reference",
                  {"BENCH_ACCURACY_CYLINDERS": "cylinders, comma-separated (default all: fig1_gamma_*, fig9_case_*, "
                                               "cord_*N_cylinder_*)"}),
