@@ -252,8 +252,10 @@ def cavity_fraction(P, U, f, J, wet, *, S, cavitation):
     # throughput is the inlet face's flux, not the largest one: a cavity's flux grows with its gap, so the largest
     # is at a long outlet's end, and against it the slow cavities of a fine mesh (1e-2 of the throughput per cell
     # at 1e-5 m/s on the paper's smooth cylinder, 801 nodes) were taken for full film, theta = 1, on the 4x
-    # domain of meanfield.adaptive: a shift of mu by +1.2e-3 that was the detection's, not the domain's (measured)
-    created = np.diff(J) > 1e-6 * abs(J[0])
+    # domain of meanfield.adaptive, where mu moved by +1.2e-3: the detection's error, not the domain's (measured).
+    # The floor, 1e-12 of the largest flux (10^4 x its round-off), keeps a vanishing throughput (a sealed inlet)
+    # from making round-off a cavity
+    created = np.diff(J) > max(1e-6 * abs(J[0]), 1e-12 * np.abs(J).max())
     cav[1:-1] = ~wet & created
     cav[-1] = cav[-2]
     starts = np.nonzero(cav[1:] & ~cav[:-1])[0] + 1
