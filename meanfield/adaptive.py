@@ -182,7 +182,7 @@ def _warm(lc, v, prev):
 
 
 def adaptive_stribeck(speeds, *, tol, radius, load, E_r, eta, tau1=0.0, factors=None, case="A",
-                      start_nodes=71, max_nodes=1601, progress=None, **options) -> StribeckCurve:
+                      start_nodes=71, max_nodes=1601, progress=None, history=None, **options) -> StribeckCurve:
     """Stribeck curve with a requested relative error ``tol`` in mu at every speed (SI units).
 
     Parameters are those of :class:`LineContact` (keyword-only) plus
@@ -193,6 +193,10 @@ def adaptive_stribeck(speeds, *, tol, radius, load, E_r, eta, tau1=0.0, factors=
                   101, one loaded run) but its boundary-regime solutions on the cord are too coarse to start 71
                   nodes from: 6 of 15 warm starts fail there, 25-48 s each (measured), 420 s against 331 s)
     max_nodes : the finest mesh the ladder may reach
+    history : a list, or None; given, it receives one dict per speed, ``speed``, ``nodes`` and ``mu`` (the raw,
+              unextrapolated mu of every level solved, default domain) and ``mu_longer`` (level index -> mu on the
+              longer domain, where solved) -- the recorded ladder, for replaying the estimate against a reference
+              (benchmarks.accuracy); filled also when :class:`AccuracyNotReached` is raised
 
     Returns a :class:`meanfield.StribeckCurve` with the columns of :meth:`LineContact.stribeck`, with ``mu``
     and its parts extrapolated in the mesh and shifted to the longer domain (module docstring), plus
@@ -210,6 +214,8 @@ def adaptive_stribeck(speeds, *, tol, radius, load, E_r, eta, tau1=0.0, factors=
         raise ValueError(f"start_nodes = {start} must be on the node ladder {NODE_LADDER} with {SETTLED_LEVELS - 1} "
                          f"finer meshes above it (at most {NODE_LADDER[-SETTLED_LEVELS]})")
     max_nodes = V.integer("max_nodes", max_nodes, lo=NODE_LADDER[NODE_LADDER.index(start) + SETTLED_LEVELS - 1])
+    if history is not None and not isinstance(history, list):
+        raise ValueError(f"history = {history!r}: must be a list (filled per speed) or None")
     sp = check_speeds(speeds)
     kw = dict(radius=radius, load=load, E_r=E_r, eta=eta, tau1=tau1, factors=factors, case=case, **options)
     ladder = [n for n in NODE_LADDER if start <= n <= max_nodes]
@@ -271,6 +277,9 @@ def adaptive_stribeck(speeds, *, tol, radius, load, E_r, eta, tau1=0.0, factors=
             if est_last[k] <= tol:
                 final[k] = (R, est_last[k], n, len(hist[k]), r, dom_last[k])
                 open_[k] = False
+    if history is not None:  # the ladder as solved, for a replay of the estimate (benchmarks.accuracy)
+        history.extend(dict(speed=float(sp[k]), nodes=[h[0] for h in hist[k]], mu=[h[1]["mu"] for h in hist[k]],
+                            mu_longer={lv: c["mu"] for lv, c in sorted(far[k].items())}) for k in range(m))
     missed = np.nonzero(open_)[0]
     for k in missed:  # as far as it went: the latest extrapolate and its estimate
         R = _extrapolate(hist[k])[0] if len(hist[k]) > 1 else hist[k][-1][1]

@@ -98,3 +98,18 @@ def test_total_estimate_bounds_the_error_against_a_longer_domain_and_a_finer_mes
         allowance = c["mu_error"][k] + abs(raw - ref.mu) / 15 / abs(ref.mu)
         err = abs(c["mu"][k] / ref.mu - 1)
         assert err <= allowance, (v, err, c["mu_error"][k], allowance)
+
+
+def test_history_records_the_ladder_as_solved(table):
+    # the recorded ladder (benchmarks.accuracy replays the estimate on it against the references): the raw mu of
+    # every level, the last one the finest result's own mu -- the same float, nothing recomputed, so exact equality
+    sp = np.array([1e-3, 1.0])
+    hist = []
+    c = adaptive_stribeck(sp, tol=1e-2, factors=table, history=hist, **CASE)
+    assert [h["speed"] for h in hist] == sp.tolist()
+    for k, h in enumerate(hist):
+        assert len(h["nodes"]) == len(h["mu"]) == c["levels"][k] and h["nodes"][-1] == c["nodes"][k]
+        assert h["mu"][-1] == c["results"][k].mu
+        assert h["mu_longer"]  # the accepted level's domain check was solved and recorded
+    with pytest.raises(ValueError, match="history"):
+        adaptive_stribeck(sp, tol=1e-2, factors=table, history={}, **CASE)
