@@ -48,7 +48,11 @@ BENCHMARKS = {
                  {}),
     "accuracy": ("adaptive Stribeck curves at tol 1e-3 on the paper's cylinders against a 4x domain, 4x mesh reference",
                  {"BENCH_ACCURACY_CYLINDERS": "cylinders, comma-separated (default all: fig1_gamma_*, fig9_case_*, "
-                                              "cord_*N_cylinder_*)"}),
+                                              "cord_*N_cylinder_*)",
+                  "BENCH_ACCURACY_REFERENCE": "0: the adaptive curves, their ladders and estimates only, no reference "
+                                              "(default 1)",
+                  "BENCH_ACCURACY_MAX_NODES": "the adaptive curve's max_nodes, a NODE_LADDER entry from 201 (default: "
+                                              "adaptive_stribeck's)"}),
     "stress": ("every parameter set of the paper through the line contact, 1e-6-10 m/s, failures counted", {}),
     "symmetry": ("random cells and contacts against the discrete problems' symmetries and exact solutions", {
         "BENCH_SYMMETRY_GAPS": "random gaps in the cell part (default 120)",

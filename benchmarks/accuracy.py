@@ -70,6 +70,18 @@ SPEEDS = np.geomspace(1e-6, 10.0, 15)
 TOL = 1e-3
 WIDE = 4.0  # the reference domain over the default (inlet 4 l, outlet 1.6 l)
 REF_NODES = (401, 801)  # default-domain node counts whose contact spacing the reference meshes have
+# finer references where the adaptive curve itself goes finer than 801 nodes (the heavy cord cases): per cylinder,
+# the default-domain node counts of its levels, coarsest first; the last two are extrapolated and the change of
+# that extrapolate from the one of the two levels below is the reference's own error (a third level, independent of
+# the order-2 assumption).  Chosen from the adaptive curve's finest mesh and the measured cost (module docstring)
+REF_LEVELS = {
+    "cord_93.3N_cylinder_3": (567, 801, 1133),    # the curve's finest: 801 nodes
+    "cord_93.3N_cylinder_1": (801, 1133, 1601),   # 1133
+    "cord_93.3N_cylinder_2": (801, 1133, 1601),   # 1601 (2265 with max_nodes = 2265); 801-like from the cache
+    "cord_155.5N_cylinder_1": (801, 1133, 1601),  # 1601
+    "cord_155.5N_cylinder_2": (801, 1133, 1601),  # 1601 (2265 with max_nodes = 2265)
+    "cord_155.5N_cylinder_3": (801, 1133, 1601),  # 1601
+}
 CACHE = Path("benchmarks/results/cache/accuracy_reference.json")  # a cache, not a result: plots skip it
 LENGTH = 0.040  # m, the O-ring cord of the experiment
 
@@ -121,34 +133,79 @@ def _nodes_like(n, kw, refine=1.0, speed=1e-2):
     return int(round(refine * base * probe / wide))
 
 
-def reference(name, kw, speeds=SPEEDS, start=None):
+def ref_levels(name):
+    """The default-domain node counts of ``name``'s reference levels (REF_LEVELS, else REF_NODES)."""
+    return tuple(REF_LEVELS.get(name, REF_NODES))
+
+
+def _key(name, speeds, levels):
+    """The cache key: the original one for REF_NODES (so the cached references stay valid), the levels appended
+    for a finer reference."""
+    key = f"{name}|{speeds.min():g}|{speeds.max():g}|{speeds.size}"
+    return key if tuple(levels) == REF_NODES else key + "|ref" + ",".join(str(n) for n in levels)
+
+
+def reference(name, kw, speeds=SPEEDS, start=None, levels=None):
     """The 4x-domain, 4x-mesh reference of one cylinder (cached): mu per speed, its raw fine-mesh value, seconds.
 
-    start : a solution per speed (e.g. the adaptive curve's) from which the coarser reference mesh starts; the
-    finer one starts from the coarser.  Newton converges to its tolerance (1e-8) from any start, so this only
+    levels : default-domain node counts whose contact spacing the reference meshes have (``ref_levels(name)``).
+    Two: R = Richardson of both.  Three or more: R of the last two, and ``mu_prev`` the Richardson of the two below,
+    whose change to R (``change``, relative) measures R's own error without assuming the order.  A level whose mu
+    the default reference of the cache already holds (the same mesh: 801-like, its ``mu_fine``) is taken from it.
+    start : a solution per speed (e.g. the adaptive curve's) from which the coarsest solved mesh starts; each finer
+    one starts from the level below.  Newton converges to its tolerance (1e-8) from any start, so this only
     saves iterations (the path dependence of a sweep's answer: 3e-8, ``benchmarks.linecontact``).  Without it, a
     Stribeck sweep."""
     from meanfield.adaptive import _warm, richardson
     from meanfield.linecontact import LineContact
 
+    levels = ref_levels(name) if levels is None else tuple(levels)
+    if len(levels) < 2 or list(levels) != sorted(set(levels)):
+        raise ValueError(f"levels = {levels!r}: need two or more ascending node counts")
     cache = json.loads(CACHE.read_text()) if CACHE.exists() else {}
-    key = f"{name}|{speeds.min():g}|{speeds.max():g}|{speeds.size}"
+    key = _key(name, speeds, levels)
     if key in cache:
         return cache[key]
     t = time.perf_counter()
-    m = [_nodes_like(n, kw) for n in REF_NODES]
-    lcs = [LineContact(**kw, nodes=k, inlet=4.0 * WIDE, outlet=1.6 * WIDE) for k in m]
-    if start is None:
-        coarse = lcs[0].stribeck(speeds)["results"]
-    else:
-        coarse = [_warm(lcs[0], v, r) for v, r in zip(speeds, start)]
-    fine = [_warm(lcs[1], v, r) for v, r in zip(speeds, coarse)]
-    mu = [np.array([r.mu for r in rs]) for rs in (coarse, fine)]
-    R = richardson(mu[0], mu[1], m[0], m[1])
-    out = dict(mu=R.tolist(), mu_fine=mu[1].tolist(), mu_coarse=mu[0].tolist(), nodes=m,
-               seconds=time.perf_counter() - t)
+    m = [_nodes_like(n, kw) for n in levels]
+    known = {}  # level index -> mu, from the cached default reference
+    base = cache.get(_key(name, speeds, REF_NODES))
+    if base is not None:
+        for i, k in enumerate(m):
+            if k in base["nodes"]:
+                known[i] = np.array(base["mu_fine" if k == base["nodes"][-1] else "mu_coarse"])
+    mu, prev, per_level = [], start, []
+    for i, k in enumerate(m):
+        if i in known:
+            mu.append(known[i])
+            per_level.append(0.0)
+            continue
+        t_level = time.perf_counter()
+        lc = LineContact(**kw, nodes=k, inlet=4.0 * WIDE, outlet=1.6 * WIDE)
+        rs = lc.stribeck(speeds)["results"] if prev is None else [_warm(lc, v, r) for v, r in zip(speeds, prev)]
+        mu.append(np.array([r.mu for r in rs]))
+        prev = rs
+        per_level.append(time.perf_counter() - t_level)
+        print(f"    reference {name}: {k} nodes ({levels[i]}-like) {per_level[-1]:.0f} s", flush=True)
+    R = richardson(mu[-2], mu[-1], m[-2], m[-1])
+    out = dict(mu=R.tolist(), mu_fine=mu[-1].tolist(), mu_coarse=mu[-2].tolist(), nodes=m, levels=list(levels),
+               mu_levels=[x.tolist() for x in mu], level_seconds=per_level, seconds=time.perf_counter() - t)
+    if len(m) >= 3:
+        R_prev = richardson(mu[-3], mu[-2], m[-3], m[-2])
+        out.update(mu_prev=R_prev.tolist(), change=np.abs(R_prev / R - 1).tolist())
     _store(key, out)
     return out
+
+
+def reference_error(ref):
+    """The reference's own relative error per speed: 2 |mu_fine / R - 1| (what an order-2 extrapolate misses where
+    the mesh converges at order 1, as in the boundary regime; less at higher orders), and where a third level was
+    solved the larger of that and the change of the extrapolate from the levels below (``change``)."""
+    mu_ref = np.array(ref["mu"])
+    u = 2 * np.abs(np.array(ref["mu_fine"]) / mu_ref - 1)
+    if "change" in ref:
+        u = np.maximum(u, np.array(ref["change"]))
+    return u
 
 
 def _store(key, value):
@@ -182,20 +239,44 @@ def selected():
     return {n: cyl[n] for n in names.split(",")}
 
 
+def _env_flag(name, default):
+    value = os.environ.get(name, default)
+    if value not in ("0", "1"):
+        raise ValueError(f"{name} = {value!r}: must be 0 or 1")
+    return value == "1"
+
+
+def max_nodes():
+    """BENCH_ACCURACY_MAX_NODES: the adaptive curve's finest mesh (default: adaptive_stribeck's)."""
+    from meanfield.adaptive import NODE_LADDER
+
+    value = os.environ.get("BENCH_ACCURACY_MAX_NODES")
+    if value is None:
+        return None
+    if not value.isdigit() or int(value) not in NODE_LADDER[4:]:
+        raise ValueError(f"BENCH_ACCURACY_MAX_NODES = {value!r}: must be one of {NODE_LADDER[4:]}")
+    return int(value)
+
+
 def run():
     from meanfield.adaptive import AccuracyNotReached, adaptive_stribeck
 
     warnings.simplefilter("ignore", RuntimeWarning)  # re-formation warnings of the boundary regime (JFO)
+    with_reference = _env_flag("BENCH_ACCURACY_REFERENCE", "1")
+    top = max_nodes()
+    extra = {} if top is None else dict(max_nodes=top)
     rows = []
-    print(f"adaptive at tol {TOL:g}, {SPEEDS.size} speeds {SPEEDS[0]:g}..{SPEEDS[-1]:g} m/s, against R{REF_NODES} "
-          f"on the {WIDE:g}x domain")
+    print(f"adaptive at tol {TOL:g}{'' if top is None else f', max_nodes {top}'}, {SPEEDS.size} speeds "
+          f"{SPEEDS[0]:g}..{SPEEDS[-1]:g} m/s, against R{REF_NODES} on the {WIDE:g}x domain (finer where REF_LEVELS "
+          f"says)" if with_reference else " (no reference: the curves, their ladders and estimates)")
     print(f"{'cylinder':>24} {'max err':>9} {'max err/est':>11} {'misses':>6} {'at m/s':>7} {'err/(est+ref)':>13} "
-          f"{'misses':>6} {'est max':>9} {'ref mesh':>9} {'nodes':>9} {'seconds':>8}")
+          f"{'misses':>6} {'est max':>9} {'ref err':>9} {'nodes':>9} {'seconds':>8}")
     for name, (kw, psd_kw, case) in selected().items():
         kw = dict(kw, factors=factors(psd_kw, kw["E_r"], case), case=case)
         t = time.perf_counter()
+        ladders = []  # per speed: the raw mu of every level (meanfield.adaptive history), for a replay
         try:
-            c = adaptive_stribeck(SPEEDS, tol=TOL, **kw)
+            c = adaptive_stribeck(SPEEDS, tol=TOL, history=ladders, **extra, **kw)
             unreached = []
         except AccuracyNotReached as e:  # reported, not hidden: the curve as far as max_nodes took it
             c = e.table
@@ -203,32 +284,44 @@ def run():
             print(f"{name:>24} tol {TOL:g} not reached within max_nodes at "
                   + ", ".join(f"{u['speed']:.1e} m/s (estimate {u['estimate']:.2e})" for u in unreached), flush=True)
         secs = time.perf_counter() - t
+        row = dict(cylinder=name, seconds=secs, estimate_max=float(c["mu_error"].max()),
+                   estimate=c["mu_error"].tolist(), domain_error=c["domain_error"].tolist(),
+                   nodes=c["nodes"].tolist(), solves=int(c["solves"]), mu=c["mu"].tolist(), unreached=unreached,
+                   max_nodes=top, ladders=ladders)
+        if not with_reference:
+            rows.append(row)
+            print(f"{name:>24} {'':>9} {'':>11} {'':>6} {'':>7} {'':>13} {'':>6} {row['estimate_max']:9.2e} "
+                  f"{'':>9} {c['nodes'].min():4d}..{c['nodes'].max():<4d} {secs:8.2f}  nodes per speed "
+                  f"{c['nodes'].tolist()}", flush=True)
+            save("accuracy_curves", dict(speeds=SPEEDS.tolist(), tol=TOL, rows=rows))
+            continue
         ref = reference(name, kw, start=c["results"])
         mu_ref = np.array(ref["mu"])
         err = np.abs(c["mu"] / mu_ref - 1)
         ratio = err / c["mu_error"]
-        # the reference's own mesh error: its order-2 extrapolate is off by 2 |mu_801 - R| where the mesh converges
-        # at order 1 (the boundary regime, meanfield.adaptive.TWO_LEVEL_FACTOR), by less at higher orders
-        u_ref = 2 * np.abs(np.array(ref["mu_fine"]) / mu_ref - 1)
+        # the reference's own error (reference_error): 2 |mu_fine / R - 1|, and the change from a third level
+        u_ref = reference_error(ref)
         ratio_u = err / (c["mu_error"] + u_ref)
         ref_mesh = float(np.max(np.abs(np.array(ref["mu_fine"]) / mu_ref - 1)))
         miss = SPEEDS[ratio > 1]
         miss_u = SPEEDS[ratio_u > 1]
-        row = dict(cylinder=name, seconds=secs, max_error=float(err.max()), max_ratio=float(ratio.max()),
+        row.update(max_error=float(err.max()), max_ratio=float(ratio.max()),
                    misses=miss.tolist(), max_ratio_with_ref_error=float(ratio_u.max()),
                    misses_with_ref_error=miss_u.tolist(), worst_speed=float(SPEEDS[np.argmax(ratio)]),
-                   reference_error=u_ref.tolist(), estimate_max=float(c["mu_error"].max()), ref_mesh_error=ref_mesh,
-                   error=err.tolist(), estimate=c["mu_error"].tolist(), domain_error=c["domain_error"].tolist(),
-                   nodes=c["nodes"].tolist(), solves=int(c["solves"]), ref_nodes=ref["nodes"],
-                   ref_seconds=ref["seconds"], mu=c["mu"].tolist(), mu_ref=ref["mu"], unreached=unreached)
+                   reference_error=u_ref.tolist(), reference_error_max=float(u_ref.max()), ref_mesh_error=ref_mesh,
+                   reference_change=ref.get("change"), error=err.tolist(), ref_nodes=ref["nodes"],
+                   ref_levels=ref.get("levels", list(REF_NODES)), ref_seconds=ref["seconds"], mu_ref=ref["mu"],
+                   finer_than_curve=float(ref.get("levels", REF_NODES)[-1]) / float(c["nodes"].max()))
         rows.append(row)
         print(f"{name:>24} {row['max_error']:9.2e} {row['max_ratio']:11.2f} {miss.size:6d} {row['worst_speed']:7.0e} "
               f"{row['max_ratio_with_ref_error']:13.2f} {miss_u.size:6d} {row['estimate_max']:9.2e} "
-              f"{ref_mesh:9.1e} {c['nodes'].min():4d}..{c['nodes'].max():<4d} {secs:8.2f}  (reference {ref['nodes']} "
-              f"nodes, {ref['seconds']:.0f} s)", flush=True)
-    path = save("accuracy", dict(speeds=SPEEDS.tolist(), tol=TOL, reference=f"Richardson{REF_NODES}-like meshes on "
-                                 f"the {WIDE:g}x domain", rows=rows))
-    print(f"-> {path}")
+              f"{u_ref.max():9.1e} {c['nodes'].min():4d}..{c['nodes'].max():<4d} {secs:8.2f}  (reference "
+              f"{ref['nodes']} nodes, {row['ref_levels']}-like, {row['finer_than_curve']:.2f}x the curve's finest; "
+              f"{ref['seconds']:.0f} s)", flush=True)
+        # after every cylinder, so a killed run keeps the finished ones
+        path = save("accuracy", dict(speeds=SPEEDS.tolist(), tol=TOL, reference=f"Richardson{REF_NODES}-like "
+                                     f"meshes on the {WIDE:g}x domain (REF_LEVELS where finer)", rows=rows))
+        print(f"-> {path}", flush=True)
     return rows
 
 

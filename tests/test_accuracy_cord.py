@@ -6,6 +6,7 @@ next triples give 1.29, 1.83, 1.48 (measured: the ladder's raw mu 0.278330, 0.27
 an error of 1.65e-3 against the reference; the estimate must see two changes of the extrapolate (SETTLED_LEVELS).
 """
 import numpy as np
+import pytest
 
 from benchmarks.accuracy import SPEEDS, cylinders, factors
 from meanfield.adaptive import adaptive_stribeck
@@ -96,3 +97,21 @@ def test_cord_estimate_where_the_raw_changes_stall():
     # 285 nodes and then stall.  With the previous change scaled at order 2, 285 nodes were accepted with an
     # estimate of 9.8e-4 for an error of 1.07e-3 (over the request); at order 1 (EARLIER_ORDERS) it goes on to 567
     _bounded("cord_31.1N_cylinder_1", 4, MU_REF_31_CYL1, REF_AGREEMENT_31_CYL1)
+
+
+def test_finer_references_keep_the_cached_keys_and_report_their_own_error(monkeypatch):
+    from benchmarks import accuracy as A
+
+    # the references of REF_NODES keep their original cache key (those cached stay valid); finer ones get their own
+    assert A._key("fig1_gamma_1", SPEEDS, A.REF_NODES) == "fig1_gamma_1|1e-06|10|15"
+    finer = A._key("cord_93.3N_cylinder_2", SPEEDS, A.ref_levels("cord_93.3N_cylinder_2"))
+    assert finer.startswith("cord_93.3N_cylinder_2|1e-06|10|15|ref") and finer != A._key(
+        "cord_93.3N_cylinder_2", SPEEDS, A.REF_NODES)
+    # own error: 2 |mu_fine / R - 1|, or the third level's change where that is larger (exact arithmetic here)
+    ref = dict(mu=[1.0, 1.0], mu_fine=[1.0 + 1e-4, 1.0 - 1e-5], change=[1e-5, 3e-4])
+    np.testing.assert_allclose(A.reference_error(ref), [2e-4, 3e-4], rtol=1e-9)
+    with pytest.raises(ValueError, match="levels"):
+        A.reference("x", {}, levels=(801, 401))
+    monkeypatch.setenv("BENCH_ACCURACY_MAX_NODES", "1000")
+    with pytest.raises(ValueError, match="BENCH_ACCURACY_MAX_NODES"):
+        A.max_nodes()
