@@ -152,10 +152,12 @@ def reference(name, kw, speeds=SPEEDS, start=None, levels=None):
     Two: R = Richardson of both.  Three or more: R of the last two, and ``mu_prev`` the Richardson of the two below,
     whose change to R (``change``, relative) measures R's own error without assuming the order.  A level whose mu
     the default reference of the cache already holds (the same mesh: 801-like, its ``mu_fine``) is taken from it.
-    start : a solution per speed (e.g. the adaptive curve's) from which the coarsest solved mesh starts; each finer
-    one starts from the level below.  Newton converges to its tolerance (1e-8) from any start, so this only
-    saves iterations (the path dependence of a sweep's answer: 3e-8, ``benchmarks.linecontact``).  Without it, a
-    Stribeck sweep."""
+    start : a solution per speed (e.g. the adaptive curve's, on the default domain) from which every level starts.
+    Newton converges to its tolerance (1e-8) from any start, so this only saves iterations (the path dependence of
+    a sweep's answer: 3e-8, ``benchmarks.linecontact``), but many: from the level below (a 4x-domain solution) the
+    cord at 93.3 N, cylinder 3, 1e-4 m/s took 102 Newton iterations (28.9 s) on 1197 nodes, from the adaptive
+    curve's 801-node solution 7 (3.4 s), mu the same to 1e-8 (measured).  Without it, a Stribeck sweep on the
+    coarsest level and each finer one from the level below."""
     from meanfield.adaptive import _warm, richardson
     from meanfield.linecontact import LineContact
 
@@ -184,7 +186,8 @@ def reference(name, kw, speeds=SPEEDS, start=None, levels=None):
         lc = LineContact(**kw, nodes=k, inlet=4.0 * WIDE, outlet=1.6 * WIDE)
         rs = lc.stribeck(speeds)["results"] if prev is None else [_warm(lc, v, r) for v, r in zip(speeds, prev)]
         mu.append(np.array([r.mu for r in rs]))
-        prev = rs
+        if start is None:
+            prev = rs
         per_level.append(time.perf_counter() - t_level)
         print(f"    reference {name}: {k} nodes ({levels[i]}-like) {per_level[-1]:.0f} s", flush=True)
     R = richardson(mu[-2], mu[-1], m[-2], m[-1])
