@@ -23,11 +23,29 @@ atomically under a lock as each cylinder finishes, so a killed run keeps the fin
 on the loaded shared machine: Fig. 9 B 687 s, Fig. 1 gamma = 1 917 s, the cord at 93.3 N 1665 s); delete it to
 recompute.
 
+Finer references (REF_LEVELS): the heavy cord cases' adaptive curves reach 801-1601 nodes (2265 with max_nodes =
+2265), finer than the 801-like reference.  There the reference has three levels, e.g. 801 / 1133 / 1601-like (1197 /
+1693 / 2394 nodes on the 4x domain): R is the order-2 extrapolate of the last two, and its change from the
+extrapolate of the two below (``change``) measures its own error without assuming the order; the error allowed for
+is the larger of that and 2 |mu_fine / R - 1| (``reference_error``).  They have their own cache key (the levels
+appended), so the REF_NODES references stay valid, and take a level from the cached REF_NODES reference where it is
+the same mesh (cord at 93.3 N, cylinder 2: its 801-like level).  Not 4x finer than the curves: a dense Newton step
+costs ~n^3 (measured 1.4 s an iteration on 2394 nodes, 6.2 s on 4791), so 4x finer than 1601 (~9600 nodes) is ~50 s
+an iteration, hours a cylinder; these are 1.41x finer than the curve's finest mesh where that is 801 or 1133 nodes (cord at 93.3
+N, cylinders 3 and 1) and as fine (1601-like) where it is 1601, and 2-8x finer than the curve at most speeds.  Each
+level starts from the adaptive curve's solution: from the 4x-domain solution of the level below the cord at 93.3 N,
+cylinder 3, 1e-4 m/s took 102 Newton iterations on 1197 nodes (28.9 s), from the adaptive one 7 (3.4 s), the same mu
+to 1e-8 (measured); the three levels took 99 / 241 / 286 s (cord at 93.3 N, cylinders 3 / 2 / 1).
+
 Reported per cylinder: the largest achieved error |mu / mu_ref - 1| of the adaptive curve at tol = 1e-3, the
 largest ratio achieved / estimate (``mu_error``; <= 1 where the estimate bounds the achieved error), the speeds
 where it does not and the worst one, the same ratio with the reference's own error allowed for (2 |mu_801 / R -
-1|: what an order-2 extrapolate misses where the mesh converges at order 1, as in the boundary regime), and the
-seconds of the adaptive curve.
+1|: what an order-2 extrapolate misses where the mesh converges at order 1, as in the boundary regime; with a third
+level the larger of that and ``change``), the seconds of the adaptive curve and of the reference, its levels and how
+much finer its finest is than the curve's finest mesh, and per speed the curve's ladder (raw mu per level,
+``meanfield.adaptive``'s ``history``) for replaying the estimate.  ``BENCH_ACCURACY_REFERENCE=0`` runs the curves
+only (their nodes, estimates and ladders, ``benchmarks/results/accuracy_curves.json``); ``BENCH_ACCURACY_MAX_NODES``
+sets their max_nodes.
 
 Every cylinder pins ``regularisation="table"`` (the table's own gap cutoff, the convention the references were
 computed with); ``fig1_gamma_1_shear`` is Fig. 1 gamma = 1 with ``regularisation="shear-continuity"``.  A curve
@@ -42,10 +60,17 @@ rim 2.9e-4 / 2.85e-4 / 3.65e-4 / 2.7e-4, all on 201 nodes, the estimate low only
 own error is as large (max ratios 0.80 / 0.96 / 0.96 / 0.97 with it allowed; the shear row re-run on the final stress law); Fig. 9 case A / B 3.8e-4 / 3.75e-4
 (max ratios 0.97 / 0.96); the cord at 31.1 N, cylinder 3 7.3e-4 (max ratio 0.87; 1.84 with the rule of cca66e5,
 285 nodes at 1e-4 m/s with an estimate of 4.0e-4), cylinder 1 7.4e-4 (0.95; before 1.07e-3 at 1e-4 m/s, ratio
-1.54), cylinder 2 4.4e-4 (0.84; up to 1601 nodes, finer than the reference); the cord at 93.3 N, cylinder 2
-(gamma = 1/8): not verified, the curve stops at max_nodes = 1601 at 3.2e-5
-and 1e-4 m/s (estimates 1.21e-3, 1.45e-3) and the reference is coarser than the curve there (its own error
-3-9e-3).  The references agree with a second one (the Richardson extrapolate
+1.54), cylinder 2 4.4e-4 (0.84; up to 1601 nodes, finer than the reference); the heavy cord cases against the finer
+references (REF_LEVELS; one cylinder a run, ``BENCH_ACCURACY_CYLINDERS=cord_93.3N_cylinder_3`` etc.): at 93.3 N
+cylinder 3 6.7e-4 (max ratio 0.90, 0.72 with the reference's error), cylinder 1 4.7e-4 (0.63 / 0.57), cylinder 2
+5.8e-4 (1.08 / 0.69: at 0.1 m/s, 201 nodes, 5.8e-4 for an estimate of 5.4e-4; 3.2e-5 and 1e-4 m/s stop at
+max_nodes = 1601 with estimates 1.21e-3 / 1.45e-3, errors 1.9e-4 / 4.5e-5 where the reference's third-level change
+is 3.2e-4 / 1.1e-3); at 155.5 N cylinder 3 5.0e-4 (0.63 / 0.56), cylinder 1 2.3e-4 (0.44 / 0.40), cylinder 2
+1.06e-3 (1.22 / 0.70: the request fails at 3.2e-3 m/s, 567 nodes, estimate 8.7e-4, the reference's third-level
+change 1.8e-4; 6 speeds stop at 1601 nodes).  With ``BENCH_ACCURACY_MAX_NODES=2265`` (``BENCH_ACCURACY_REFERENCE=0``)
+cylinder 2 still stops: at 93.3 N at 3.2e-5 m/s (estimate 1.62e-3, raw changes falling at order ~0.75 up to 2265
+nodes; 176 s), at 155.5 N at 3.2e-5 / 1e-4 m/s (2.53e-3 / 3.57e-3; 349 s against 222 s), so max_nodes stays 1601.
+The references agree with a second one (the Richardson extrapolate
 of 801 / 1133 nodes on the default domain plus the 1133-node mesh's shift to the 4x domain) to 2.3e-5 / 2.4e-5 /
 3.9e-5 on Fig. 1 gamma = 1, Fig. 9 B and the cord at 31.1 N (cylinders 3 and 1).  References this session: 159-345
 s on Figs. 1 and 9, 345-590 s on the cords.  With three levels the cord at 93.3 N missed: 1.65e-3 at 3.2e-2 m/s against an
