@@ -120,3 +120,18 @@ def test_the_longer_domain_check_sees_slow_cavities_as_cavities():
     assert np.allclose(rl.x[i0:i0 + r.x.size], r.x, rtol=0, atol=1e-15)
     assert np.max(np.abs(rl.info["theta"][i0:i0 + r.x.size] - r.info["theta"])) < 1e-4
     assert np.min(r.info["theta"]) < 0.5  # the outlet does cavitate: the check is not vacuous
+
+
+def test_history_records_the_ladder_as_solved(table):
+    # the recorded ladder (benchmarks.accuracy replays the estimate on it against the references): the raw mu of
+    # every level, the last one the finest result's own mu -- the same float, nothing recomputed, so exact equality
+    sp = np.array([1e-3, 1.0])
+    hist = []
+    c = adaptive_stribeck(sp, tol=1e-2, factors=table, history=hist, **CASE)
+    assert [h["speed"] for h in hist] == sp.tolist()
+    for k, h in enumerate(hist):
+        assert len(h["nodes"]) == len(h["mu"]) == c["levels"][k] and h["nodes"][-1] == c["nodes"][k]
+        assert h["mu"][-1] == c["results"][k].mu
+        assert h["mu_longer"]  # the accepted level's domain check was solved and recorded
+    with pytest.raises(ValueError, match="history"):
+        adaptive_stribeck(sp, tol=1e-2, factors=table, history={}, **CASE)
