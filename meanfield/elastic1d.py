@@ -32,14 +32,14 @@ def log_kernel(X, at=None):
     u ln|u| in u = d + h s, whose cancellation is at most ~ (1 + 1 / NEAR)^2; far from it as ln|d| / 2 plus the
     power series of int (1 - s, s) ln(1 + r s) ds in r = h / d, without cancellation.  The global antiderivatives
     F(X_j - x) lost (|x| / h)^2 in round-off: 2e-6 relative at the far-field points of a random 801-node mesh
-    against 50-digit quadrature (measured; tests/test_linecontact.py).  A numba loop: the line contact builds a mesh
+    against 40-digit quadrature (measured; tests/test_linecontact.py).  A numba loop: the line contact builds a mesh
     per speed and level, and the numpy loop over segments was 40 % of an adaptive Stribeck curve (measured)."""
     X = np.ascontiguousarray(X, dtype=float)
     at = X if at is None else np.ascontiguousarray(at, dtype=float)
     if X.ndim != 1 or X.size < 2 or at.ndim != 1:
         raise ValueError(f"X (shape {X.shape}) must be 1-D with at least 2 nodes, at (shape {at.shape}) 1-D")
     if not np.all(np.diff(X) > 0):
-        raise ValueError("X must be strictly increasing")
+        raise ValueError(f"X must be strictly increasing: its smallest step is {np.diff(X).min()!r} (allowed > 0)")
     return _log_kernel(X, at)
 
 
