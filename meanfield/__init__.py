@@ -21,7 +21,7 @@ Imports flow one way: ``studies -> meanfield -> homog``.
 ``rodseal``      a reciprocating rod seal from the same parts: LipProfile (dry punch contact), RodSeal (both
                  strokes' friction, carried films, net leakage per cycle)
 """
-from .linecontact import LineContact, LineContactResult, LineProblem, SealedTransition, hertz_line
+from .linecontact import LineContact, LineContactResult, LineProblem, ReformationWarning, SealedTransition, hertz_line
 from .profile import Cylinder, Profile
 from .stribeck import MacroContact, StribeckCurve, stribeck
 from .adaptive import AccuracyNotReached, adaptive_stribeck
@@ -32,7 +32,7 @@ from .plotting import plot_stribeck
 from .rodseal import LipProfile, RodSeal, RodSealResult, RodSealSweep, StarvedNoConvergence, dry_contact
 
 __all__ = ["PerssonContact", "GapModel", "GapDistribution", "PerssonFactors", "effective_medium", "persson_table",
-           "LineContact", "LineContactResult", "LineProblem", "SealedTransition", "Cylinder", "Profile",
+           "LineContact", "LineContactResult", "LineProblem", "ReformationWarning", "SealedTransition", "Cylinder", "Profile",
            "MacroContact", "StribeckCurve", "stribeck", "hertz_line", "adaptive_stribeck",
            "AccuracyNotReached", "plot_stribeck", "LipProfile", "RodSeal", "RodSealResult", "RodSealSweep", "StarvedNoConvergence",
            "dry_contact"]

@@ -59,13 +59,15 @@ speed.  A speed that would need more than ``max_nodes`` raises :class:`AccuracyN
 """
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 from scipy.optimize import brentq
 
 from homog import validate as V
 from homog.errors import NoConvergence
 
-from .linecontact import LineContact, stribeck_table
+from .linecontact import LineContact, ReformationWarning, stribeck_table
 from .linefriction import PARTS as _PARTS
 from .stribeck import StribeckCurve, check_speeds
 
@@ -203,7 +205,9 @@ def adaptive_stribeck(speeds, *, tol, radius, load, E_r, eta, tau1=0.0, factors=
     ``nodes`` (finest mesh of each speed), ``mu_error`` (estimated total relative error of ``mu``, <= tol: the
     mesh's plus ``domain_error``, the error estimate of the domain shift: its change between the last two meshes
     plus the remainder beyond DOMAIN_FACTOR x the domain), ``domain_shift`` (the relative shift of mu to the longer
-    domain that was applied), ``levels`` (meshes used per speed) and ``solves``
+    domain that was applied), ``reformations`` (full films re-forming inside the domain in the solutions the
+    value is made of, the last two meshes and their longer domains; a :class:`ReformationWarning` says where,
+    and those of coarser levels are not reported), ``levels`` (meshes used per speed) and ``solves``
     (line-contact solves, all meshes and the longer domains; ``domain_solves`` of them on the longer domains;
     ``newton_iterations`` those solves' Newton iterations).  ``results`` holds each speed's finest
     :class:`LineContactResult` on the default domain (its own ``mu`` is the unextrapolated one).
@@ -230,6 +234,7 @@ def adaptive_stribeck(speeds, *, tol, radius, load, E_r, eta, tau1=0.0, factors=
     newton = [0]  # Newton iterations of all solves
     longer = {}  # node count -> the contact on the longer domain with that mesh
     far = [{} for _ in range(m)]  # per speed: level -> the longer domain's columns at that level
+    far_reform = [{} for _ in range(m)]  # per speed: level -> the longer domain's reformations at that level
 
     def domain_shift(k, level):
         """The columns' change from the default to the longer domain at ``level`` (same contact nodes)."""
@@ -240,43 +245,50 @@ def adaptive_stribeck(speeds, *, tol, radius, load, E_r, eta, tau1=0.0, factors=
                 longer[n] = _LongerDomain(nodes=n, factor=DOMAIN_FACTOR, **kw)
             r_far = _warm(longer[n], sp[k], r)
             far[k][level] = _columns(r_far)
+            far_reform[k][level] = int(r_far.info["reformations"])
             newton[0] += r_far.iterations
             solves += 1
             domain_solves += 1
         return {c: far[k][level][c] - hist[k][level][1][c] for c in _EXTRAPOLATED}
 
-    for level, n in enumerate(ladder):
-        if not open_.any():
-            break
-        idx = np.nonzero(open_)[0]
-        lc = LineContact(nodes=n, **kw)
-        if level == 0:  # the coarsest mesh: continuation along the speeds
-            results = lc.stribeck(sp[idx], progress=progress)["results"]
-        else:  # each speed from its own solution on the previous mesh (3-5 Newton iterations, measured)
-            results = [_warm(lc, sp[k], hist[k][-1][2]) for k in idx]
-        solves += idx.size
-        newton[0] += sum(r.iterations for r in results)
-        for k, r in zip(idx, results):
-            hist[k].append((n, _columns(r), r))
-            if len(hist[k]) < 2:
-                continue
-            R, est = _extrapolate(hist[k])
-            est_last[k] = est
-            if est > tol or len(hist[k]) < SETTLED_LEVELS:
-                continue
-            # the domain: the same contact meshes continued to DOMAIN_FACTOR x the domain, on this level and the
-            # one before; the shift corrects mu, its change between the levels and the far remainder estimate it
-            d_now, d_before = domain_shift(k, level), domain_shift(k, level - 1)
-            R = {c: R[c] + d_now[c] for c in _EXTRAPOLATED}
-            scale = max(abs(R["mu"]), 1e-300)
-            # the shift's own mesh error as a two-level change (order >= 1 covered), and what lies beyond
-            dom_last[k] = (TWO_LEVEL_FACTOR * abs(d_now["mu"] - d_before["mu"])
-                           + abs(d_now["mu"]) / FAR_REMAINDER) / scale
-            est_last[k] = est + dom_last[k]
-            shift[k] = d_now["mu"] / scale
-            if est_last[k] <= tol:
-                final[k] = (R, est_last[k], n, len(hist[k]), r, dom_last[k])
-                open_[k] = False
+    # the coarse levels are discarded once finer ones exist, so a re-formation on them (a one-node cavity at the
+    # mesh grading's jump, measured on 51 and 71 nodes of Fig. 1, gamma = 0.1, at 1e-5 - 1.8e-3 m/s, where the
+    # fluid pressure is ~1e-4 of the contact's and 101 nodes and finer have none) says nothing of the curve: it is
+    # reported below only for the solutions the accepted value is made of
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ReformationWarning)
+        for level, n in enumerate(ladder):
+            if not open_.any():
+                break
+            idx = np.nonzero(open_)[0]
+            lc = LineContact(nodes=n, **kw)
+            if level == 0:  # the coarsest mesh: continuation along the speeds
+                results = lc.stribeck(sp[idx], progress=progress)["results"]
+            else:  # each speed from its own solution on the previous mesh (3-5 Newton iterations, measured)
+                results = [_warm(lc, sp[k], hist[k][-1][2]) for k in idx]
+            solves += idx.size
+            newton[0] += sum(r.iterations for r in results)
+            for k, r in zip(idx, results):
+                hist[k].append((n, _columns(r), r))
+                if len(hist[k]) < 2:
+                    continue
+                R, est = _extrapolate(hist[k])
+                est_last[k] = est
+                if est > tol or len(hist[k]) < SETTLED_LEVELS:
+                    continue
+                # the domain: the same contact meshes continued to DOMAIN_FACTOR x the domain, on this level and the
+                # one before; the shift corrects mu, its change between the levels and the far remainder estimate it
+                d_now, d_before = domain_shift(k, level), domain_shift(k, level - 1)
+                R = {c: R[c] + d_now[c] for c in _EXTRAPOLATED}
+                scale = max(abs(R["mu"]), 1e-300)
+                # the shift's own mesh error as a two-level change (order >= 1 covered), and what lies beyond
+                dom_last[k] = (TWO_LEVEL_FACTOR * abs(d_now["mu"] - d_before["mu"])
+                               + abs(d_now["mu"]) / FAR_REMAINDER) / scale
+                est_last[k] = est + dom_last[k]
+                shift[k] = d_now["mu"] / scale
+                if est_last[k] <= tol:
+                    final[k] = (R, est_last[k], n, len(hist[k]), r, dom_last[k])
+                    open_[k] = False
     if history is not None:  # the ladder as solved, for a replay of the estimate (benchmarks.accuracy)
         history.extend(dict(speed=float(sp[k]), nodes=[h[0] for h in hist[k]], mu=[h[1]["mu"] for h in hist[k]],
                             mu_longer={lv: c["mu"] for lv, c in sorted(far[k].items())}) for k in range(m))
@@ -284,13 +296,23 @@ def adaptive_stribeck(speeds, *, tol, radius, load, E_r, eta, tau1=0.0, factors=
     for k in missed:  # as far as it went: the latest extrapolate and its estimate
         R = _extrapolate(hist[k])[0] if len(hist[k]) > 1 else hist[k][-1][1]
         final[k] = (R, est_last[k], hist[k][-1][0], None, hist[k][-1][2], dom_last[k])
+    # re-formations in the solutions the value is made of: the last two meshes (the extrapolate) and their longer
+    # domains (the shift)
+    reform = np.array([max([int(h[2].info["reformations"]) for h in hist[k][-2:]]
+                           + [far_reform[k][lv] for lv in (len(hist[k]) - 2, len(hist[k]) - 1) if lv in far_reform[k]])
+                       for k in range(m)])
+    for k in np.nonzero(reform)[0]:
+        warnings.warn(f"at {sp[k]:.4g} m/s a full film re-forms downstream of a cavity inside the domain on the "
+                      f"meshes of the accepted value ({hist[k][-1][0]} nodes): the pressure there is the Reynolds "
+                      "(Swift-Stieber) one, which JFO's streamer deficit would change (column 'reformations')",
+                      ReformationWarning, stacklevel=2)
     table = stribeck_table([f[4] for f in final], sp)
     table = table.with_columns(
         **{c: np.array([f[0][c] for f in final]) for c in _EXTRAPOLATED},
         nodes=np.array([f[2] for f in final]),
         levels=np.array([-1 if f[3] is None else f[3] for f in final]),
         mu_error=np.array([f[1] for f in final], dtype=float),
-        domain_error=np.array([f[5] for f in final], dtype=float), domain_shift=shift,
+        domain_error=np.array([f[5] for f in final], dtype=float), domain_shift=shift, reformations=reform,
         solves=solves, domain_solves=domain_solves, newton_iterations=newton[0])
     if missed.size:
         raise AccuracyNotReached(f"tol = {tol:g} in mu needs more than max_nodes = {max_nodes} nodes at "

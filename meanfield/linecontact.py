@@ -59,7 +59,17 @@ from .reynolds1d import (GAP_FLOOR, LocalFactors, Scales, cavity_fraction, elrod
                          film_front_fractions, inlet_moments, reynolds_bands, split_elrod_adams)
 from .stribeck import StribeckCurve, curve_from_results, stribeck
 
-__all__ = ["LineContact", "LineContactResult", "LineProblem", "SealedTransition", "hertz_line", "stribeck_table"]
+__all__ = ["LineContact", "LineContactResult", "LineProblem", "ReformationWarning", "SealedTransition", "hertz_line",
+           "stribeck_table"]
+
+
+class ReformationWarning(RuntimeWarning):
+    """A full film re-forms downstream of a cavity inside the domain (cavitation = "jfo").
+
+    The pressure there is the Reynolds (Swift-Stieber) one, which JFO's streamer deficit would change; the
+    result's ``info["reformations"]`` counts them.  A category of its own, so that a driver that solves meshes it
+    then discards (:func:`meanfield.adaptive.adaptive_stribeck`'s coarse levels) can report only the solutions its
+    result is made of."""
 
 class SealedTransition(NoConvergence):
     """Newton failed where the film has reached the factor table's percolation threshold.
@@ -375,7 +385,7 @@ class LineProblem:
         if reform and m.cavitation == "jfo":
             warnings.warn(f"at {v:.4g} m/s a full film re-forms downstream of a cavity inside the domain: the pressure "
                           "there is the Reynolds (Swift-Stieber) one, which JFO's streamer deficit would change "
-                          "(result.info['reformations'])", RuntimeWarning, stacklevel=3)
+                          "(result.info['reformations'])", ReformationWarning, stacklevel=3)
         tails, fields = far_field_tails(self, P, U, U0, J[0], flux_out, v, supply_flux=self.supply_flux)
         parts, lower, balance = friction_split(x=x, u=u, p=p, f=f, theta=theta, eta=m.eta, v=v, tau1=m.tau1,
                                                w=m.w, tails=tails, case=m.case, theta_cells=theta_cells)

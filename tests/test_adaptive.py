@@ -135,3 +135,23 @@ def test_history_records_the_ladder_as_solved(table):
         assert h["mu_longer"]  # the accepted level's domain check was solved and recorded
     with pytest.raises(ValueError, match="history"):
         adaptive_stribeck(sp, tol=1e-2, factors=table, history={}, **CASE)
+
+
+def test_only_the_meshes_of_the_accepted_value_report_reformations():
+    # Fig. 1, gamma = 0.1 (tau_f = 10 MPa), the scene's regularisation: on 71 nodes, the ladder's first level, one
+    # node at the mesh grading's jump into the inlet edge layer cavitates between two pressurised neighbours at
+    # 1e-4 m/s (fluid pressure ~10 Pa against ~1e5 Pa of contact pressure), a full film "re-forms" after it, and
+    # 101 nodes and finer have no cavity there (measured).  The curve is made of the finer levels, so it must not
+    # warn, and its column says 0; the coarse solve itself still warns (the fixed-mesh user is told)
+    from meanfield import ReformationWarning
+    psd = SelfAffinePSD(q0=2e3, qr=2e4, hurst=0.8, hrms=10e-6, rms_slope=1.5, tripp=0.1)
+    t01 = persson_table(psd, E_r=CASE["E_r"], separations=np.geomspace(0.02, 8.0, 80) * psd.hrms)
+    case = dict(CASE, tau1=10e6, regularisation="shear-continuity")
+    with pytest.warns(ReformationWarning):
+        coarse = LineContact(factors=t01, nodes=71, **case).solve(1e-4)
+    assert coarse.info["reformations"] == 1
+    import warnings
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", ReformationWarning)
+        c = adaptive_stribeck(np.array([1e-4]), tol=1e-3, factors=t01, **case)
+    assert c["reformations"][0] == 0 and c["nodes"][0] >= 101
