@@ -124,7 +124,8 @@ class LineProblem:
     """The discrete line contact at one speed: F(z) = 0 in z = (P, U, U0) (scaled units, module docstring).
 
     Built by :meth:`LineContact.problem`; holds the mesh, the scales and the row weights of this speed and
-    nothing that changes while it is solved.  ``far`` weighs the far inlet's pressure and load (1, or 0 for a
+    nothing that changes while it is solved (the complementarity's weight ``fb_scale`` is set at the start of
+    each :meth:`newton` and fixed during it).  ``far`` weighs the far inlet's pressure and load (1, or 0 for a
     truncated domain)."""
 
     def __init__(self, model: "LineContact", speed, mesh: LineMesh, scales: Scales, kK, kKT, far):
@@ -150,6 +151,7 @@ class LineProblem:
             self.rw[-1] = scales.lam / (0.5 * dX[-1])
             if self.supply_flux is not None:
                 self.rw[0] = scales.lam / (0.5 * dX[0])
+        self.fb_scale = np.ones(n)  # set from the start of each Newton solve (complementarity_scale)
         self.D = np.ones(2 * n + 1)
         rows = self.rw > 0
         self.D[:n][rows] = scales.delta / self.film_estimate() / self.rw[rows]
@@ -194,12 +196,13 @@ class LineProblem:
         R[1:-1] = J[1:] - J[:-1]
         # Fischer-Burmeister on interior nodes; the Reynolds residual enters as a relative flux error
         cR = R * self.rw
-        # smoothed Fischer-Burmeister: P cR = eps^2 / 2 at the solution instead of 0 (eps = fb_eps, scaled
+        # smoothed Fischer-Burmeister: k P cR = eps^2 / 2 at the solution instead of 0 (eps = fb_eps, scaled
         # pressure units; a larger value (1e-7) can help Newton where both
         # the fluid pressure and the Reynolds residual vanish, e.g. inside a dry contact)
-        rho = np.sqrt(P ** 2 + cR ** 2 + eps ** 2)
+        kP = self.fb_scale * P  # the pressure side in the Reynolds side's units (complementarity_scale)
+        rho = np.sqrt(kP ** 2 + cR ** 2 + eps ** 2)
         F = np.empty(2 * n + 1)
-        F[:n] = P + cR - rho
+        F[:n] = kP + cR - rho
         (A_in, B_in, C_in), (a_in, b_in, c_in) = self.inlet_moments(U[0])
         # fully flooded inlet: the pressure the far field x < -inlet l builds (``inlet_moments``); cavitated outlet
         far = self.far * sc.lam  # 0 on the first pass of a cold start (``LineContact._solve_once``)
@@ -220,7 +223,7 @@ class LineProblem:
                 ok = (rows >= 0) & (rows < n)
                 col[ok] *= w[rows[ok]]
                 col[~ok] = 0.0
-        diag = 1 - P / rho
+        diag = self.fb_scale * (1 - kP / rho)
         diag[0] = diag[-1] = 1.0
         Pb[0] += diag
         # the inlet row: P_0 - lam (A(U_0) - J_0 B(U_0)), J_0 the first face's flux (a function of P_0, P_1, U_0, U_1)
@@ -329,7 +332,31 @@ class LineProblem:
             first = np.where(th < 1.0, np.log(np.maximum(th, 1e-300)), first)
         return np.concatenate([first, u / sc.delta, [r.u0 / sc.delta]])
 
+    def complementarity_scale(self, z):
+        """The weight k of the pressure side of the Fischer-Burmeister rows, FB(k P, R rw): the Reynolds side's
+        own sensitivity to its node's pressure, d(R rw)/dP = rw (g_{i-1/2} + g_{i+1/2}) at the state z, never
+        below 1.
+
+        Any k > 0 has the same solutions (P >= 0, R >= 0, P R = 0); it decides where the smoothed function bends.
+        With k = 1 a pressurised node whose Reynolds side is stiff (the flooded inlet: k ~ 4e3, P ~ 2e-3 scaled at
+        0.1 m/s on the Sec. 2.5 cylinder) sits in the bend as soon as its pressure is off by ~1e-6 of itself, as
+        after every transfer between meshes: the first full step took P to ~0 there and the next back (the
+        largest residual oscillated 3.0 -> 55 -> 0.06 -> 8.9), and warm starts converged linearly in 8-9
+        iterations.  With k the bend is where the pressure error is comparable to the pressure: 4-5 iterations
+        (measured; an adaptive Fig. 1 curve 726 -> 517 Newton iterations).  The floor: where the Reynolds side is
+        softer (inside the contact at low speed, k down to 1e-10, where the elastic coupling sets the pressure),
+        k < 1 made every pressurised node look degenerate and warm Newton stagnated (1e-5 m/s, measured).
+        Fixed during one Newton solve (:meth:`newton` sets it from the start), so the Jacobian is exact."""
+        n = self.n
+        k = np.ones(n)
+        if not self.elrod:  # the Elrod-Adams rows are mass balances of their own unknown (_system_elrod)
+            fl = self.flux(z[:n], z[n:2 * n], deriv=False)
+            g = fl.kf / fl.dX
+            k[1:-1] = np.maximum(self.rw[1:-1] * (g[1:] + g[:-1]), 1.0)
+        return k
+
     def newton(self, z, *, tol=1e-8, warm=False) -> NewtonOutcome:
+        self.fb_scale = self.complementarity_scale(z)
         return smoothing_newton(self, z, D=self.D, fb_eps=self.model.fb_eps, n=self.n, tol=tol, warm=warm,
                                 first_cap=2.0 if self.elrod else None)  # ln theta: a factor e^2 per step
 
@@ -761,6 +788,7 @@ class LineContact:
                 n = pb.n
                 zp[n:2 * n] = np.maximum(zp[n:2 * n], 0.5 * z[n:2 * n])  # keep gaps positive
                 eps = self.fb_eps
+                pb.fb_scale = pb.complementarity_scale(z)  # both starts judged in one merit
                 if np.linalg.norm(pb.D * pb.system(zp, eps=eps, jac=False)[0], np.inf) < np.linalg.norm(
                         pb.D * pb.system(z, eps=eps, jac=False)[0], np.inf):
                     z = zp

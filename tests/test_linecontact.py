@@ -366,3 +366,20 @@ def test_plot_helper_draws_the_table(tmp_path):
     ax.figure.savefig(tmp_path / "s.png")
     with pytest.raises(ValueError, match="speed"):
         plot_stribeck({"mu": c["mu"]})
+
+
+def test_warm_newton_from_a_coarser_mesh_converges_quadratically():
+    # the smooth Sec. 2.5 cylinder (R = 2.5 mm, 100 N/m, E_r = 6.67 MPa, 0.1 Pa s), each speed's 143-node solution
+    # transferred to 201 nodes.  The complementarity weighs the pressure side by the Reynolds side's own stiffness
+    # (LineProblem.complementarity_scale); with the unit weight of before, the flooded inlet's nodes bent into the
+    # cavitation branch after every transfer and the solves took 8-9 iterations, converging linearly (measured).
+    # Quadratic convergence from the transfer's residual (~1e-1 relative flux) to the 1e-8 tolerance takes 4-5
+    # (measured 4, 4, 4, 5, 4 at these speeds); 6 leaves one iteration of margin and fails the old weighting
+    case = dict(radius=2.5e-3, load=100.0, E_r=6.67e6, eta=0.1)
+    for v in (1e-5, 1e-3, 0.1, 1.0, 10.0):
+        coarse = LineContact(nodes=143, **case).solve(v)
+        fine = LineContact(nodes=201, **case).solve(v, initial=coarse)
+        assert fine.iterations <= 6, (v, fine.iterations)
+        # converged: the 1e-8 tolerance, or the step criterion near the round-off floor (a full correction below
+        # 1e-8 of the solution at a residual <= 1e-6; meanfield.complementarity), which 1e-5 m/s ends on (1.4e-8)
+        assert fine.residual <= 1e-6
