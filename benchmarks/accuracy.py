@@ -286,6 +286,42 @@ def max_nodes():
     return int(value)
 
 
+def speed_reference(name, k, levels=(801, 1133, 1601, 2265, 3203)):
+    """A deeper reference at one speed, ``SPEEDS[k]``, of cylinder ``name``: the 4x-domain meshes as fine in the
+    contact as ``levels`` default-domain nodes (3203-like: 4789 nodes, ~6 s a Newton iteration), each warm from the
+    one below.  The start is the ladder itself: a 71-node Stribeck sweep up to that speed, then the default-domain
+    ladder up to 801 nodes, each mesh from the previous one (a cold 801-node solve at that speed fell back to
+    continuation, 421 s on the cord at 155.5 N, cylinder 2).  Returns the nodes, mu per level, the order-2
+    extrapolate of the last two, its change from the one below and the local orders of the triples (measured use:
+    README, "Adaptive accuracy")."""
+    from meanfield.adaptive import NODE_LADDER, _warm, richardson
+    from meanfield.linecontact import LineContact
+
+    kw, psd, case = cylinders()[name]
+    kw = dict(kw, factors=factors(psd, kw["E_r"], case), case=case)
+    v = SPEEDS[k]
+    from meanfield import ReformationWarning
+
+    with warnings.catch_warnings():  # the 71-node sweep's one-node cavities (README, cavitation): not a result
+        warnings.simplefilter("ignore", ReformationWarning)
+        r = LineContact(**kw, nodes=71).stribeck(SPEEDS[:k + 1])["results"][-1]
+    for n in NODE_LADDER[1:NODE_LADDER.index(801) + 1]:
+        r = _warm(LineContact(**kw, nodes=n), v, r)
+    nodes, mu = [], []
+    for n in levels:
+        m = _nodes_like(n, kw)
+        r = _warm(LineContact(**kw, nodes=m, inlet=4.0 * WIDE, outlet=1.6 * WIDE), v, r)
+        nodes.append(m)
+        mu.append(r.mu)
+        print(f"    {name} at {v:.3g} m/s: {m} nodes ({n}-like) mu = {r.mu:.10f} ({r.iterations} Newton iterations)",
+              flush=True)
+    R = [richardson(mu[i], mu[i + 1], nodes[i], nodes[i + 1]) for i in range(len(mu) - 1)]
+    d = np.diff(mu)
+    orders = [float(2 * np.log(abs(d[i] / d[i + 1])) / np.log(nodes[i + 2] / nodes[i])) for i in range(len(d) - 1)]
+    return dict(speed=float(v), nodes=nodes, mu=mu, R=float(R[-1]), change=float(abs(R[-1] / R[-2] - 1)),
+                local_orders=orders)
+
+
 def run():
     from meanfield.adaptive import AccuracyNotReached, adaptive_stribeck
 
