@@ -114,7 +114,12 @@ class CompositeFactors:
     table's ``area_fraction``, contact plus rim, averaged over the coarse cell), ``percolates`` (x, y) of the
     coarse cell, ``sealed_fraction`` (coarse area where the finer band does not percolate), ``closed_fraction``
     (its part with a local separation <= 0: the finer band in complete contact), ``residual``,
-    ``mass_residual``."""
+    ``mass_residual``.  The two terms of phi_fs: ``phi_fs_coarse`` (the coarse face sum of the sliding problem)
+    and ``phi_fs_local`` (u_mean <phi_fs,f / g>, the finer band's own sliding stress), phi_fs their sum; and
+    per coarse cell ``phi_fs_density`` ((2, nx, ny): [0] the face sum's term of the cell's +x face, [1] the cell's
+    local term; the mean of each is phi_fs_coarse / phi_fs_local) and ``phi_f_density`` ((nx, ny), mean phi_f),
+    to split the factors over regions of the cell (docs/multiscale.md, "Where the phi_fs bias comes from"), and
+    ``fluid`` ((nx, ny) bool: the coarse cells where the finer band percolates along both axes)."""
 
     phi_p: np.ndarray
     phi_s: float
@@ -129,6 +134,11 @@ class CompositeFactors:
     closed_fraction: float
     residual: float
     mass_residual: float
+    phi_fs_coarse: float = float("nan")
+    phi_fs_local: float = float("nan")
+    phi_fs_density: np.ndarray = field(default=None, repr=False)
+    phi_f_density: np.ndarray = field(default=None, repr=False)
+    fluid: np.ndarray = field(default=None, repr=False)
 
 
 def composite_cell_factors(gap, size, *, fine, hrms, case="A", solver="auto", tol=1e-10) -> CompositeFactors:
@@ -190,22 +200,28 @@ def composite_cell_factors(gap, size, *, fine, hrms, case="A", solver="auto", to
     dx = size[0] / g.shape[0]
     n = g.size
 
-    def ugp(p, G):
+    def ugp(p, G):  # per +x face (at its origin cell)
         pz = np.where(cell.fluid, np.nan_to_num(p), 0.0)
-        return float(np.sum(cfp * ((np.roll(pz, -1, axis=0) - pz) / dx + G))) / n
+        return cfp * ((np.roll(pz, -1, axis=0) - pz) / dx + G)
 
-    phi_fp = ugp(sols[0]["p"], 1.0) / ubar
+    phi_fp = float(np.sum(ugp(sols[0]["p"], 1.0))) / n / ubar
     # the sliding problem (eta = 1, v = sign): coarse pressure plus the finer band's own shear-driven part,
     # phi_fs,f 2 eta v / g at every coarse point (sealed ones included: their pockets still carry it)
-    ug_s = ugp(rs["p"], 0.0) + float(np.sum(loc["phi_fs"][~closed] * 2 * eta * sign / g[~closed])) / g.size
-    phi_fs = ug_s * ubar / (2 * eta)
-    phi_f = ubar * float(np.sum(loc["phi_f"][~closed] / g[~closed])) / g.size
+    gs = np.where(closed, 1.0, g)
+    dens_c = ugp(rs["p"], 0.0) * ubar / (2 * eta)
+    dens_l = np.where(closed, 0.0, loc["phi_fs"] * 2 * eta * sign / gs) * ubar / (2 * eta)
+    phi_fs_coarse, phi_fs_local = float(np.sum(dens_c)) / n, float(np.sum(dens_l)) / n
+    phi_fs = phi_fs_coarse + phi_fs_local
+    dens_f = ubar * np.where(closed, 0.0, loc["phi_f"] / gs)
+    phi_f = float(np.sum(dens_f)) / n
     return CompositeFactors(phi_p=phi_p, phi_s=float(phi_s), phi_f=phi_f, phi_fp=float(phi_fp),
                             phi_fs=float(phi_fs), mean_gap=ubar, hrms=hrms,
                             area_fraction=float(np.mean(np.clip(loc["area_fraction"], 0.0, 1.0))), percolates=perc,
                             sealed_fraction=float(np.mean(~cell.fluid)), closed_fraction=float(np.mean(closed)),
                             residual=max(s["residual"] for s in sols),
-                            mass_residual=max(s["mass_residual"] for s in sols))
+                            mass_residual=max(s["mass_residual"] for s in sols), phi_fs_coarse=phi_fs_coarse,
+                            phi_fs_local=phi_fs_local, phi_fs_density=np.stack([dens_c, dens_l]),
+                            phi_f_density=dens_f, fluid=cell.fluid.copy())
 
 
 # ----------------------------------------------------------------------------- two bands against the direct solve

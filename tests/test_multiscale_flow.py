@@ -82,6 +82,65 @@ def test_a_smooth_finer_band_gives_the_single_band_cell_exactly():
     assert c2.closed_fraction == pytest.approx(1 / 64, rel=1e-12)
 
 
+class FineStripes:
+    """A finer band of stripes across x, u = g + A cos(2 pi x / lambda) with A < g (no contact), in closed form
+    (docs/theory.md, §Stripes: in series along x, in parallel along y), with m_n = <(1 + a cos)^-n>, a = A / g:
+    phi_p,xx = 1 / m_3, phi_p,yy = 1 + 3a^2/2, the Couette gap <u^-2>/<u^-3> = g m_2 / m_3, phi_f = m_1, the
+    blocked sliding flow phi_fs = 3 (m_1 - m_2^2 / m_3), phi_fp = m_2 / m_3."""
+
+    case = "A"
+    A = 0.3e-6
+    hrms = A / math.sqrt(2)
+
+    @staticmethod
+    def m(n, a):
+        a2 = a * a
+        return {1: (1 - a2) ** -0.5, 2: (1 - a2) ** -1.5, 3: (1 + a2 / 2) * (1 - a2) ** -2.5}[n]
+
+    def interpolate(self, mean_gap, *, names=None, derivative=False):
+        g = np.asarray(mean_gap, float)
+        a = self.A / g
+        m1, m2, m3 = (self.m(n, a) for n in (1, 2, 3))
+        v = dict(phi_p_xx=1 / m3, phi_p_yy=1 + 1.5 * a * a, phi_p_xy=0 * g, phi_s=g * (m2 / m3 - 1) / self.hrms,
+                 phi_f=m1, phi_fs=3 * (m1 - m2 * m2 / m3), phi_fp=m2 / m3, area_fraction=0 * g)
+        return {k: v[k] for k in names}
+
+
+def test_composite_factors_of_a_two_scale_laminate_are_its_closed_form():
+    # coarse stripes g(x) = g0 (1 + b cos 2 pi x / L) over the fine stripes above, scales separated (lambda -> 0):
+    # along x everything is in series, so with M_n = <g^-n m_n(A / g)>_x the whole surface has
+    # phi_p,xx = 1 / (u^3 M_3), phi_s = (M_2 / M_3 - u) / h_rms, phi_f = u M_1, phi_fp = M_2 / (u M_3) and
+    # phi_fs = 3 u (M_1 - M_2^2 / M_3) (the sliding flow blocked across the stripes, zero mean gradient),
+    # phi_p,yy = <g^3 (1 + 3a^2/2)> / u^3.  This checks both terms of the composite phi_fs (coarse face sum and
+    # the local <phi_fs,f / g>) and the other factors' definitions against an exact two-scale solution
+    fine = FineStripes()
+    g0, b, hr = 1e-6, 0.5, 0.5e-6
+    xq = (np.arange(20000) + 0.5) / 20000  # the x means of the closed form: midpoint rule, spectrally accurate
+    gq = g0 * (1 + b * np.cos(2 * np.pi * xq))
+    M1, M2, M3 = (np.mean(gq ** -n * fine.m(n, fine.A / gq)) for n in (1, 2, 3))
+    u = np.mean(gq)
+    exact = dict(phi_p_xx=1 / (u ** 3 * M3), phi_p_yy=np.mean(gq ** 3 * (1 + 1.5 * (fine.A / gq) ** 2)) / u ** 3,
+                 phi_s=(M2 / M3 - u) / hr, phi_f=u * M1, phi_fs=3 * u * (M1 - M2 ** 2 / M3), phi_fp=M2 / (u * M3))
+    err = {}
+    for nx in (32, 64):
+        g = np.repeat((g0 * (1 + b * np.cos(2 * np.pi * np.arange(nx) / nx)))[:, None], 4, axis=1)
+        c = composite_cell_factors(g, (L, 4 * L / nx), fine=fine, hrms=hr)
+        got = dict(phi_p_xx=c.phi_p[0, 0], phi_p_yy=c.phi_p[1, 1], phi_s=c.phi_s, phi_f=c.phi_f, phi_fs=c.phi_fs,
+                   phi_fp=c.phi_fp)
+        err[nx] = {k: got[k] / exact[k] - 1 for k in exact}
+        assert c.phi_fs == pytest.approx(c.phi_fs_coarse + c.phi_fs_local, rel=1e-14)
+        assert np.mean(c.phi_fs_density.sum(axis=0)) == pytest.approx(c.phi_fs, rel=1e-12)
+    # the cell means of a periodic analytic field (trapezoid rule) and the series faces' k and c/k are exact:
+    # measured <= 1.3e-10 at 32 cells, 6e-14 at 64 (the solver's tol 1e-10 sets the floor)
+    for k in ("phi_p_xx", "phi_p_yy", "phi_s", "phi_f", "phi_fp"):
+        assert abs(err[64][k]) < 1e-9, (k, err[64][k])
+    # phi_fs's face sum has c_face^2 / k_face for the two half cells' mean of c^2 / k: second order, measured
+    # -1.32e-2 / -3.38e-3 / -8.5e-4 at 32 / 64 / 128 cells (ratio 3.9, 3.98); 5e-3 bounds 64 and the ratio
+    # (4 for second order) is checked to 0.5
+    assert abs(err[64]["phi_fs"]) < 5e-3
+    assert 3.5 < err[32]["phi_fs"] / err[64]["phi_fs"] < 4.5
+
+
 LOADS = (0.001, 0.0025, 0.005, 0.01, 0.02, 0.04, 0.08)  # p / (E_r rms slope)
 
 
