@@ -197,6 +197,101 @@ def flow_study(seed, split=16, own_cell=None, n=512, lowpass=None, log=print):
     return out
 
 
+PHIFS_REGIONS = ("sealed", "g < h_f", "h_f <= g < 2 h_f", "g >= 2 h_f")
+
+
+def _direct_phi_fs_regions(gap, size, gap_cutoff, masks):
+    """phi_fs (sliding along +x, the edge layer of homog.reynolds: its sub-cell terms per dual cell and the grid's
+    faces of q per face origin) and phi_f (sub-cell <1/u>) of one gap, split over ``masks`` (boolean arrays on the
+    gap's grid that partition it).  Checked against cell_factors: the parts sum to its phi_fs to 1e-9."""
+    from homog.reynolds import ReynoldsCell, _EdgeLayer, _dual_diff, _dual_mean, cell_factors
+    from homog.rim import edge_integrals
+
+    cell = ReynoldsCell(gap, size, gap_cutoff=gap_cutoff)
+    edge = _EdgeLayer(cell, [0])
+    sols = cell.solve_problems([((0.0, 0.0), (1.0, 0.0))], eta=1.0, extra=edge.rhs)
+    edge.solve(sols[-1]["x"])
+    ubar, W = cell.mean_gap, edge.W[0]
+    M = len(masks)
+    wa = np.array([_dual_mean(W * edge.grad[0]) * m for m in masks] + [m.astype(float) for m in masks])
+    wb = np.array([_dual_diff(W, 0, cell.dx) * m for m in masks] + [np.zeros(cell.shape)] * M)
+    sub = edge_integrals(edge.g, cell.u, gap_cutoff=[gap_cutoff], weights_a=wa, weights_b=wb)[0]
+    q = edge.q[0]
+    umin = np.minimum(cell.u, np.roll(cell.u, -1, axis=0))
+    face = np.where(umin >= gap_cutoff, cell.cx * (np.roll(q, -1, axis=0) - q) / cell.dx, 0.0)
+    n = cell.u.size
+    fs = [0.5 * ubar * (6.0 * sub[m, 0] - 3.0 * sub[m, 1] + float(np.sum(face[masks[m]])) / n) for m in range(M)]
+    ff = [ubar * sub[M + m, 0] for m in range(M)]
+    ref = cell_factors(gap, size, hrms=1.0, gap_cutoff=gap_cutoff, directions=("x",)).phi_fs
+    if abs(sum(fs) - ref) > 1e-9 * abs(ref):
+        raise RuntimeError(f"the regions' phi_fs sum to {sum(fs):.12g}, cell_factors gives {ref:.12g}")
+    return fs, ff
+
+
+def phifs_study(seed, gap=False, refine=(64, 256), log=print):
+    """Where the two-band phi_fs bias comes from (docs/multiscale.md): the issue's 512^2 surface (``gap``: without
+    its modes 8 <= |q| L / 2pi < 32, separated scales), split at 16 2pi/L, loads BIAS_LOADS.  Per load the
+    composite's phi_fs in its two terms (coarse face sum, local u_mean <phi_fs,f / g>) and, over the regions
+    PHIFS_REGIONS of the coarse cell (the finer band sealed, and by the composite's local separation g against the
+    finer band's h_f), the composite's and the direct solve's phi_fs and phi_f; with ``refine`` the composite
+    phi_fs, phi_f, phi_p with the coarse contact and cell on those coarse grids too (same fine table and law)."""
+    from homog import defaults
+    from homog.multiscale_flow import composite_cell_factors, two_band_flow
+
+    k = 2 * math.pi / L
+    psd = SelfAffinePSD(q0=2 * k, qr=4 * k, q1=64 * k, hurst=0.8, hrms=1e-6)
+    s = generate_surface(psd, (512, 512), (L, L), seed=seed)
+    if gap:
+        H = np.fft.rfft2(s.heights - s.heights.mean())
+        s = Surface(heights=_band_heights(H, s.shape, s.size, 0.0, 8 * k, s.shape)
+                    + _band_heights(H, s.shape, s.size, 32 * k, np.inf, s.shape), size=s.size)
+    P = [f * E_R * s.rms_slope() for f in BIAS_LOADS]
+    gc = defaults.gap_cutoff(s.hrms())
+    t0 = time.perf_counter()
+    res = two_band_flow(s, split_q=16 * k, E_r=E_R, pressures=P, fine_n=40, compare=False)
+    hw = ContactSolver(s.heights, s.size, E_r=E_R)
+    hf = res.fine.table.hrms
+    out = dict(seed=seed, gap=gap, loads=list(BIAS_LOADS), regions=list(PHIFS_REGIONS), rows=[])
+    prev = None
+    for p, r in zip(P, res.results):
+        prev = hw.solve(pressure=p, initial=None if prev is None else prev.pressure)
+        c = composite_cell_factors(r.gap, res.coarse.size, fine=res.fine.table, hrms=s.hrms())
+        fluid, g = c.fluid, r.gap / hf
+        reg = [~fluid, fluid & (g < 1), fluid & (g >= 1) & (g < 2), fluid & (g >= 2)]
+        f = s.shape[0] // r.gap.shape[0]
+        idx = ((np.arange(s.shape[0]) + f // 2) // f) % r.gap.shape[0]  # fine pixel -> coarse cell (centres agree)
+        fs, ff = _direct_phi_fs_regions(prev.gap, s.size, gc, [m[np.ix_(idx, idx)] for m in reg])
+        n = r.gap.size
+        dens = c.phi_fs_density
+        out["rows"].append(dict(
+            phi_fs=c.phi_fs, phi_fs_coarse=c.phi_fs_coarse, phi_fs_local=c.phi_fs_local, phi_f=c.phi_f,
+            direct_phi_fs=float(sum(fs)), direct_phi_f=float(sum(ff)), area=[float(m.mean()) for m in reg],
+            coarse=[float(np.sum(dens[0][m])) / n for m in reg], local=[float(np.sum(dens[1][m])) / n for m in reg],
+            comp_phi_f=[float(np.sum(c.phi_f_density[m])) / n for m in reg], direct_phi_fs_regions=fs,
+            direct_phi_f_regions=ff))
+    for ld, row in zip(BIAS_LOADS, out["rows"]):
+        log(f"  phifs seed {seed}{' gap' if gap else ''} load {ld}: two-band {row['phi_fs']:.4f} (coarse "
+            f"{row['phi_fs_coarse']:.4f} + local {row['phi_fs_local']:.4f}) direct {row['direct_phi_fs']:.4f} "
+            f"({100 * (row['phi_fs'] / row['direct_phi_fs'] - 1):+.1f} %); phi_f {row['phi_f']:.4f} / "
+            f"{row['direct_phi_f']:.4f} ({100 * (row['phi_f'] / row['direct_phi_f'] - 1):+.1f} %)")
+        for j, name in enumerate(PHIFS_REGIONS):
+            log(f"      {name:17s} area {row['area'][j]:.3f}: phi_fs {row['coarse'][j] + row['local'][j]:.4f} (coarse "
+                f"{row['coarse'][j]:+.4f}) / {row['direct_phi_fs_regions'][j]:.4f}, phi_f {row['comp_phi_f'][j]:.4f} / "
+                f"{row['direct_phi_f_regions'][j]:.4f}")
+    out["refine"] = {}
+    for m in refine:
+        coarse, _ = split_surface(s, split_q=16 * k, coarse_shape=(m, m))
+        rs = _warm_sweep(InterfaceContactSolver(coarse.heights, coarse.size, E_r=E_R, law=res.fine.law), P)
+        cs = [composite_cell_factors(r.gap, coarse.size, fine=res.fine.table, hrms=s.hrms()) for r in rs]
+        out["refine"][m] = dict(phi_fs=[c.phi_fs for c in cs], phi_f=[c.phi_f for c in cs],
+                                phi_p=[0.5 * (c.phi_p[0, 0] + c.phi_p[1, 1]) for c in cs])
+        log(f"  phifs seed {seed}{' gap' if gap else ''} coarse {m}^2: phi_fs "
+            + " ".join(f"{v:.4f}" for v in out["refine"][m]["phi_fs"]) + f" (128^2: "
+            + " ".join(f"{r['phi_fs']:.4f}" for r in out["rows"]) + ")")
+    out["seconds"] = time.perf_counter() - t0
+    return out
+
+
 def run(sizes=None, seeds=None, rows=None, fine_cell=None):
     n = int(os.environ.get("BENCH_MULTISCALE_SIZE", 512)) if sizes is None else sizes
     seeds = ([int(x) for x in os.environ.get("BENCH_MULTISCALE_SEEDS", "0").split(",")] if seeds is None
@@ -207,10 +302,11 @@ def run(sizes=None, seeds=None, rows=None, fine_cell=None):
     study_kind = os.environ.get("BENCH_MULTISCALE_BIAS", "0")
     bias = [bias_study(sd) for sd in seeds] if study_kind == "1" else []
     flow = [flow_study(sd) for sd in seeds] if study_kind == "flow" else []
+    phifs = [phifs_study(sd, gap=gp) for sd in seeds for gp in (False, True)] if study_kind == "phifs" else []
     for name in ("two-band", "own-cell"):
         du = np.array([o[name]["gap_err"] for o in out])
         dA = np.array([o[name]["area_err"] for o in out])
         print(f"{name}: max |u err| {100 * np.abs(du).max():.2f} %, mean A err per load "
               + " ".join(f"{100 * e:+.2f}%" for e in dA.mean(axis=0)))
-    save("multiscale", dict(rows=out, bias=bias, flow=flow))
+    save("multiscale", dict(rows=out, bias=bias, flow=flow, phifs=phifs))
     return out
