@@ -40,7 +40,9 @@ BENCHMARKS = {
         "BENCH_MULTISCALE_SEEDS": "surfaces, comma-separated seeds (default 0)",
         "BENCH_MULTISCALE_LAW_ROWS": "rows of the fine band's load path (default 40)",
         "BENCH_MULTISCALE_FINE_CELL": "m of the fine band's own cell L/m (default 4)",
-        "BENCH_MULTISCALE_BIAS": "1 adds the area-bias study of docs/multiscale.md (512^2 only; default 0)",
+        "BENCH_MULTISCALE_BIAS": "1 adds the area-bias study of docs/multiscale.md (512^2 only; default 0); flow "
+                                 "the two-band flow factors against the direct solve; phifs where the phi_fs bias "
+                                 "comes from (its terms and regions, the spectral-gap twin, coarse grids)",
     }),
     "meanfield": ("Persson u(p) and a 200-row analytic factor table over 6.6 decades, time against error", {}),
     "linecontact": ("a 100-speed Stribeck curve, smooth and on Persson factors, time against error in mu", {}),

@@ -27,6 +27,11 @@ study (:func:`flow_study`): the two-band flow factors (homog.multiscale_flow) ag
 some 4-12 minutes per seed here.  Its variants are arguments: ``flow_study(seed, split=32)`` moves the split,
 ``flow_study(seed, own_cell=(4, 8))`` adds the route of the fine band's flow law from 8 realizations of its own
 L/4 cell (``python -c "from benchmarks.multiscale import flow_study; flow_study(1, split=32)"``).
+
+``BENCH_MULTISCALE_BIAS=phifs`` adds, per seed, where the two-band phi_fs bias comes from (:func:`phifs_study`,
+docs/multiscale.md): the composite phi_fs in its two terms and split over regions of the coarse cell against the
+direct solve's edge-layer phi_fs, on the surface and on its spectral-gap twin (modes 8 <= |q| L / 2pi < 32
+removed), and the composite on 64^2 and 256^2 coarse grids; some 5 minutes per seed here.
 """
 from __future__ import annotations
 
