@@ -230,7 +230,16 @@ def _direct_phi_fs_regions(gap, size, gap_cutoff, masks):
     ref = cell_factors(gap, size, hrms=1.0, gap_cutoff=gap_cutoff, directions=("x",)).phi_fs
     if abs(sum(fs) - ref) > 1e-9 * abs(ref):
         raise RuntimeError(f"the regions' phi_fs sum to {sum(fs):.12g}, cell_factors gives {ref:.12g}")
-    return fs, ff
+    # the share of each region's fluid cells (area, and <1/u> weight) in the film: the largest fluid component,
+    # which percolates wherever phi_p > 0 (it holds 99.8-100 % of the fluid at 0.0025-0.04 E_r slope, seeds 0/1)
+    fl = cell.fluid
+    cnt = np.bincount(cell.labels.ravel(), minlength=cell.n_components + 1)
+    cnt[0] = 0
+    film = cell.labels == int(np.argmax(cnt))
+    w = np.where(fl, 1.0 / np.where(fl, cell.u, 1.0), 0.0)
+    open_area = [float((film & m).sum()) / max(float((fl & m).sum()), 1.0) for m in masks]
+    open_inv = [float(w[film & m].sum()) / max(float(w[m].sum()), 1e-300) for m in masks]
+    return fs, ff, open_area, open_inv
 
 
 def phifs_study(seed, gap=False, refine=(64, 256), log=print):
@@ -238,7 +247,8 @@ def phifs_study(seed, gap=False, refine=(64, 256), log=print):
     its modes 8 <= |q| L / 2pi < 32, separated scales), split at 16 2pi/L, loads BIAS_LOADS.  Per load the
     composite's phi_fs in its two terms (coarse face sum, local u_mean <phi_fs,f / g>) and, over the regions
     PHIFS_REGIONS of the coarse cell (the finer band sealed, and by the composite's local separation g against the
-    finer band's h_f), the composite's and the direct solve's phi_fs and phi_f; with ``refine`` the composite
+    finer band's h_f), the composite's and the direct solve's phi_fs and phi_f, and the share of the direct
+    solve's fluid there that is open to the film (its largest component); with ``refine`` the composite
     phi_fs, phi_f, phi_p with the coarse contact and cell on those coarse grids too (same fine table and law)."""
     from homog import defaults
     from homog.multiscale_flow import composite_cell_factors, two_band_flow
@@ -265,7 +275,7 @@ def phifs_study(seed, gap=False, refine=(64, 256), log=print):
         reg = [~fluid, fluid & (g < 1), fluid & (g >= 1) & (g < 2), fluid & (g >= 2)]
         f = s.shape[0] // r.gap.shape[0]
         idx = ((np.arange(s.shape[0]) + f // 2) // f) % r.gap.shape[0]  # fine pixel -> coarse cell (centres agree)
-        fs, ff = _direct_phi_fs_regions(prev.gap, s.size, gc, [m[np.ix_(idx, idx)] for m in reg])
+        fs, ff, oa, oi = _direct_phi_fs_regions(prev.gap, s.size, gc, [m[np.ix_(idx, idx)] for m in reg])
         n = r.gap.size
         dens = c.phi_fs_density
         out["rows"].append(dict(
@@ -273,7 +283,7 @@ def phifs_study(seed, gap=False, refine=(64, 256), log=print):
             direct_phi_fs=float(sum(fs)), direct_phi_f=float(sum(ff)), area=[float(m.mean()) for m in reg],
             coarse=[float(np.sum(dens[0][m])) / n for m in reg], local=[float(np.sum(dens[1][m])) / n for m in reg],
             comp_phi_f=[float(np.sum(c.phi_f_density[m])) / n for m in reg], direct_phi_fs_regions=fs,
-            direct_phi_f_regions=ff))
+            direct_phi_f_regions=ff, direct_open_area=oa, direct_open_inverse_gap=oi))
     for ld, row in zip(BIAS_LOADS, out["rows"]):
         log(f"  phifs seed {seed}{' gap' if gap else ''} load {ld}: two-band {row['phi_fs']:.4f} (coarse "
             f"{row['phi_fs_coarse']:.4f} + local {row['phi_fs_local']:.4f}) direct {row['direct_phi_fs']:.4f} "
@@ -282,7 +292,8 @@ def phifs_study(seed, gap=False, refine=(64, 256), log=print):
         for j, name in enumerate(PHIFS_REGIONS):
             log(f"      {name:17s} area {row['area'][j]:.3f}: phi_fs {row['coarse'][j] + row['local'][j]:.4f} (coarse "
                 f"{row['coarse'][j]:+.4f}) / {row['direct_phi_fs_regions'][j]:.4f}, phi_f {row['comp_phi_f'][j]:.4f} / "
-                f"{row['direct_phi_f_regions'][j]:.4f}")
+                f"{row['direct_phi_f_regions'][j]:.4f}; direct fluid open to the film {row['direct_open_area'][j]:.3f} "
+                f"of area, {row['direct_open_inverse_gap'][j]:.3f} of <1/u>")
     out["refine"] = {}
     for m in refine:
         coarse, _ = split_surface(s, split_q=16 * k, coarse_shape=(m, m))
