@@ -31,7 +31,7 @@ L/4 cell (``python -c "from benchmarks.multiscale import flow_study; flow_study(
 ``BENCH_MULTISCALE_BIAS=phifs`` adds, per seed, where the two-band phi_fs bias comes from (:func:`phifs_study`,
 docs/multiscale.md): the composite phi_fs in its two terms and split over regions of the coarse cell against the
 direct solve's edge-layer phi_fs, on the surface and on its spectral-gap twin (modes 8 <= |q| L / 2pi < 32
-removed), and the composite on 64^2 and 256^2 coarse grids; some 5 minutes per seed here.
+removed), and the composite on 64^2 and 256^2 coarse grids; some 3-4 minutes per seed here (15 min for seeds 0-3).
 """
 from __future__ import annotations
 
