@@ -26,7 +26,10 @@ The closure is local: it assumes the finer band's wavelengths are short against 
 ``g`` varies.  For a continuous self-affine spectrum they are not, and phi_p comes out low, increasingly so
 towards percolation (docs/multiscale.md, "Measurements of the flow part": -1.2 % at A/A0 = 0.003 to -18 % at
 0.17 over 4 seeds of the issue's surface), which is what :func:`two_band_flow` measures against the direct solve
-of the whole surface.
+of the whole surface.  phi_fs comes out high (+2 ... +16 %, 4 seeds) for the same reason, in the local term
+<phi_fs,f / g> where the finer band is near or below its percolation: its table's pockets are closed, while on
+the coarse asperity tops they open to the film (docs/multiscale.md, "Where the phi_fs bias comes from"; the
+coarse face sum carries <= 0.3 % of phi_fs there, and the formula is exact on a two-scale laminate).
 """
 from __future__ import annotations
 
