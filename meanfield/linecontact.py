@@ -63,6 +63,12 @@ __all__ = ["LineContact", "LineContactResult", "LineProblem", "ReformationWarnin
            "stribeck_table"]
 
 
+# the coarsest mesh of a cold solve's mesh continuation (LineContact._anchor): the adaptive ladder's second level,
+# whose cold solves converge where finer ones fail (on the cord, 6 of 15 warm starts from 51 nodes failed, none
+# from 71 and 101; meanfield.adaptive)
+COARSE_START = 101
+
+
 class ReformationWarning(RuntimeWarning):
     """A full film re-forms downstream of a cavity inside the domain (cavitation = "jfo").
 
@@ -834,14 +840,35 @@ class LineContact:
             residual=err.residual, iterations=err.iterations, history=err.history, speed=v, gap_min=gap_min,
             threshold=threshold)
 
+    def _with_nodes(self, n) -> "LineContact":
+        """The same contact on ``n`` nodes, with its own (empty) mesh caches."""
+        other = copy.copy(self)
+        other.n = int(n)
+        other._meshes, other._kernels = {}, {}
+        return other
+
     def _anchor(self, v, tol=1e-8):
-        """A solution at speed v from the generic initial state; where that fails, from a cold solution at a
-        nearby speed, continued.  Which side converges cold depends on the factors (measured: slower for
-        h_rms-scale films on isotropic tables, 14x faster -- the hydrodynamic film -- for gamma = 0.1), so
-        both sides are tried, nearest first."""
+        """A solution at speed v from the generic initial state; where that fails, by mesh continuation (the same
+        speed solved on COARSE_START nodes, then on meshes sqrt 2 finer, each from the one before, as
+        :mod:`meanfield.adaptive`'s ladder does); where that fails too, from a cold solution at a nearby speed,
+        continued.  The mesh continuation first: a failed Newton solve on a fine mesh costs up to 300 dense
+        iterations (the O-ring cord at 155.5 N, cylinder 2, 3.2e-3 m/s on 801 nodes: 421 s cold through the speed
+        continuation, measured), a warm solve on the next mesh 4-7.  Which speed side converges cold depends on
+        the factors (measured: slower for h_rms-scale films on isotropic tables, 14x faster -- the hydrodynamic
+        film -- for gamma = 0.1), so both sides are tried, nearest first."""
         try:
             return self._solve_once(v, tol=tol)
         except NoConvergence as first:
+            if self.n > COARSE_START:
+                try:
+                    r = self._with_nodes(COARSE_START)._anchor(v, tol=tol)
+                    m = COARSE_START * math.sqrt(2.0)
+                    while m < self.n / 1.2:
+                        r = self._with_nodes(round(m))._solve_once(v, initial=r, tol=tol)
+                        m *= math.sqrt(2.0)
+                    return self._solve_once(v, initial=r, tol=tol)
+                except NoConvergence:
+                    pass
             for f in (1 / 3, 3.0, 1 / 10, 10.0, 30.0, 100.0):
                 try:
                     near = self._solve_once(v * f, tol=tol)

@@ -383,3 +383,29 @@ def test_warm_newton_from_a_coarser_mesh_converges_quadratically():
         # converged: the 1e-8 tolerance, or the step criterion near the round-off floor (a full correction below
         # 1e-8 of the solution at a residual <= 1e-6; meanfield.complementarity), which 1e-5 m/s ends on (1.4e-8)
         assert fine.residual <= 1e-6
+
+
+def test_a_failed_cold_start_falls_back_to_mesh_continuation(monkeypatch):
+    # LineContact._anchor: when Newton fails from the generic state on a fine mesh, the same speed is solved on
+    # COARSE_START nodes and carried up the mesh ladder (on the O-ring cord at 155.5 N, cylinder 2, 3.2e-3 m/s,
+    # 801 nodes: 421 s through the speed continuation before, 25 s now, the same mu to 6e-11; measured).  Here the
+    # direct cold start is made to fail on the fine mesh only, and the fallback must give the direct solution:
+    # both are Newton solutions of one discrete problem, equal to its 1e-8 tolerance (measured 3e-8 path
+    # dependence of a sweep's answer, benchmarks.linecontact), so 1e-6 relative leaves room and fails on any
+    # other mesh or speed
+    from meanfield import linecontact as LC
+    case = dict(radius=2.5e-3, load=100.0, E_r=6.67e6, eta=0.1)
+    direct = LineContact(nodes=285, **case).solve(0.1)
+    original = LC.LineContact._solve_once
+    calls = []
+
+    def fail_cold_on_the_fine_mesh(self, v, *, initial=None, tol=1e-8):
+        calls.append((self.n, initial is None))
+        if initial is None and self.n == 285:
+            raise NoConvergence("forced", residual=1.0, iterations=0)
+        return original(self, v, initial=initial, tol=tol)
+
+    monkeypatch.setattr(LC.LineContact, "_solve_once", fail_cold_on_the_fine_mesh)
+    r = LineContact(nodes=285, **case).solve(0.1)
+    assert (LC.COARSE_START, True) in calls and (285, False) in calls  # the ladder, ending warm on 285 nodes
+    assert abs(r.mu / direct.mu - 1) < 1e-6 and abs(r.h_min / direct.h_min - 1) < 1e-6
