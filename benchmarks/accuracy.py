@@ -290,18 +290,17 @@ def speed_reference(name, k, levels=(801, 1133, 1601, 2265, 3203)):
     """A deeper reference at one speed, ``SPEEDS[k]``, of cylinder ``name``: the 4x-domain meshes as fine in the
     contact as ``levels`` default-domain nodes (3203-like: 4789 nodes, ~6 s a Newton iteration), each warm from the
     one below.  The start is the ladder itself: a 71-node Stribeck sweep up to that speed, then the default-domain
-    ladder up to 801 nodes, each mesh from the previous one (a cold 801-node solve at that speed fell back to
-    continuation, 421 s on the cord at 155.5 N, cylinder 2).  Returns the nodes, mu per level, the order-2
+    ladder up to 801 nodes, each mesh from the previous one (a few seconds; a cold 801-node solve at that speed
+    took 421 s on the cord at 155.5 N, cylinder 2, before LineContact's mesh-continuation fallback, 25 s since).  Returns the nodes, mu per level, the order-2
     extrapolate of the last two, its change from the one below and the local orders of the triples (measured use:
     README, "Adaptive accuracy")."""
+    from meanfield import ReformationWarning
     from meanfield.adaptive import NODE_LADDER, _warm, richardson
     from meanfield.linecontact import LineContact
 
     kw, psd, case = cylinders()[name]
     kw = dict(kw, factors=factors(psd, kw["E_r"], case), case=case)
     v = SPEEDS[k]
-    from meanfield import ReformationWarning
-
     with warnings.catch_warnings():  # the 71-node sweep's one-node cavities (README, cavitation): not a result
         warnings.simplefilter("ignore", ReformationWarning)
         r = LineContact(**kw, nodes=71).stribeck(SPEEDS[:k + 1])["results"][-1]

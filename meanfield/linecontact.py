@@ -63,9 +63,9 @@ __all__ = ["LineContact", "LineContactResult", "LineProblem", "ReformationWarnin
            "stribeck_table"]
 
 
-# the coarsest mesh of a cold solve's mesh continuation (LineContact._anchor): the adaptive ladder's second level,
-# whose cold solves converge where finer ones fail (on the cord, 6 of 15 warm starts from 51 nodes failed, none
-# from 71 and 101; meanfield.adaptive)
+# the coarsest mesh of a cold solve's mesh continuation (LineContact._anchor): a cold Newton solve there is cheap,
+# and its solution is fine enough to start the next mesh from (from 51 nodes 6 of 15 warm starts on the O-ring cord
+# failed; meanfield.adaptive, start_nodes)
 COARSE_START = 101
 
 
@@ -76,6 +76,7 @@ class ReformationWarning(RuntimeWarning):
     result's ``info["reformations"]`` counts them.  A category of its own, so that a driver that solves meshes it
     then discards (:func:`meanfield.adaptive.adaptive_stribeck`'s coarse levels) can report only the solutions its
     result is made of."""
+
 
 class SealedTransition(NoConvergence):
     """Newton failed where the film has reached the factor table's percolation threshold.
