@@ -14,6 +14,7 @@ Pipeline (each stage a module named after its physics):
 ``energy``     the cells' dissipation, from their fields and as the factors' quadratic form (energy balance)
 ``factors``    factor tables over separations and realizations (HDF5, interpolation)
 ``multiscale`` band-by-band contact: a finer band's load path as the coarser band's traction-separation law
+``multiscale_spectrum`` whole spectra band by band, contact and flow (multiscale_table; one keyed step per band)
 ``sources``    the factor-source protocol: what a macroscale solver reads from a factor table (units, calls)
 ``validate``   input checks shared by every package (ValueError naming parameter, value, allowed range)
 ``runtime``    process-wide settings (heap thresholds, BLAS threads) that a program opts in to, never a solve
@@ -28,6 +29,7 @@ from .reynolds import CellFactors, cell_factors
 from .factors import FactorTable, factor_table
 from .sources import FactorSource
 from .multiscale import InterfaceLaw, interface_law, two_band_contact, multiband_contact
+from .multiscale_spectrum import multiscale_table
 
 __version__ = "0.1.0"
 
@@ -35,6 +37,6 @@ __all__ = [
     "NoConvergence", "UnresolvedSpectrum", "SelfAffinePSD", "TabulatedPSD", "psd_1d_from_2d", "psd_2d_from_1d",
     "Surface", "generate_surface", "line_scan_psd", "ContactResult", "solve_contact", "load_path",
     "load_path_table", "CellFactors", "cell_factors", "FactorTable", "factor_table", "FactorSource",
-    "InterfaceLaw", "interface_law", "two_band_contact", "multiband_contact",
+    "InterfaceLaw", "interface_law", "two_band_contact", "multiband_contact", "multiscale_table",
     "__version__",
 ]
