@@ -42,7 +42,9 @@ BENCHMARKS = {
         "BENCH_MULTISCALE_FINE_CELL": "m of the fine band's own cell L/m (default 4)",
         "BENCH_MULTISCALE_BIAS": "1 adds the area-bias study of docs/multiscale.md (512^2 only; default 0); flow "
                                  "the two-band flow factors against the direct solve; phifs where the phi_fs bias "
-                                 "comes from (its terms and regions, the spectral-gap twin, coarse grids)",
+                                 "comes from (its terms and regions, the spectral-gap twin, coarse grids); spectrum "
+                                 "only the full-spectrum multiscale_table of the reference PSD (20 loads, with "
+                                 "Persson's factors on the same rows)",
     }),
     "meanfield": ("Persson u(p) and a 200-row analytic factor table over 6.6 decades, time against error", {}),
     "linecontact": ("a 100-speed Stribeck curve, smooth and on Persson factors, time against error in mu", {}),

@@ -34,6 +34,14 @@ direct solve's edge-layer phi_fs, on the surface and on its spectral-gap twin (m
 removed), and the composite on 64^2 and 256^2 coarse grids; some 3-4 minutes per seed here (15 min for seeds 0-3).
 With them, the open-pocket corrections of the local term (composite_cell_factors(pockets="open" / "patch")) against
 the same direct solves.
+
+``BENCH_MULTISCALE_BIAS=spectrum`` runs only the issue's full-spectrum target (:func:`spectrum_study`, in place of
+the 512^2 two-band study): ``homog.multiscale_table`` of the paper's reference PSD (q0 / qr / q1 = 2e3 / 2e5 /
+7.8e9 1/m, H = 0.8, h_rms = 1 um, E_r = 6.67 MPa; 8 bands of 256^2), 20 nominal pressures 0.002 ... 0.1 E_r rms
+slope, one realization per band, seed ``BENCH_MULTISCALE_SEEDS`` (first entry); prints the time per band and its
+contact / flow split, and, on the same rows, Persson's analytic factors (meanfield.persson_table at the table's
+mean separations) beside the numerical phi_p, phi_s and A/A0 against u / h_rms.  Results under the key
+``spectrum`` of benchmarks/results/multiscale.json (merged into what is there).  Target <= 10 minutes here.
 """
 from __future__ import annotations
 
@@ -329,12 +337,78 @@ def phifs_study(seed, gap=False, refine=(64, 256), log=print):
     return out
 
 
+SPECTRUM_LOADS = tuple(float(x) for x in np.geomspace(0.002, 0.1, 20))  # units of E_r rms_slope
+
+
+def spectrum_study(seed=0, *, cell=256, band_n=20, loads=SPECTRUM_LOADS, log=print):
+    """The issue's target: the full-spectrum table of the reference PSD (module docstring), with Persson's
+    analytic factors on the same rows.  Returns a JSON-able dict."""
+    import json
+    from pathlib import Path
+
+    from homog.multiscale_spectrum import multiscale_table
+    from meanfield.flowfactors import persson_table
+
+    E = 6.67e6
+    psd = SelfAffinePSD(q0=2e3, qr=2e5, q1=7.8e9, hurst=0.8, hrms=1e-6)
+    P = [f * E * psd.rms_slope for f in loads]
+    times = []
+
+    def progress(d):
+        times.append(d)
+        log(f"  band {d['index']} [{d['q_lo']:.3g}, {d['q_hi']:.3g}] 1/m: {d['rows']} rows, {d['seconds']:.1f} s "
+            f"(contact {d['contact_seconds']:.1f} s, flow {d['flow_seconds']:.1f} s)")
+
+    t0 = time.perf_counter()
+    T = multiscale_table(psd, E_r=E, pressures=P, cell=cell, seed=seed, band_n=band_n, progress=progress)
+    total = time.perf_counter() - t0
+    t1 = time.perf_counter()
+    A = persson_table(psd, E_r=E, separations=T.mean_gap, gap_cutoff=T.params["gap_cutoff"])
+    t_persson = time.perf_counter() - t1
+    h = psd.hrms
+    rows = []
+    log(f"spectrum seed {seed}: {total:.1f} s for {len(T.params['bands'])} bands (Persson table {t_persson:.1f} s)")
+    log("  p/(E slope)   u/h    A/A0 num / Persson   phi_p num / Persson   phi_s num / Persson   phi_f  phi_fs  phi_fp")
+    for i, f in enumerate(loads):
+        c, a = T.columns, A.columns
+        phi_p = 0.5 * (c["phi_p_xx"][i] + c["phi_p_yy"][i])
+        rows.append(dict(load=f, pressure=P[i], u_over_h=T.mean_gap[i] / h, area_fraction=c["area_fraction"][i],
+                         contact_area=c["contact_area"][i], phi_p=phi_p, phi_p_xx=c["phi_p_xx"][i],
+                         phi_p_yy=c["phi_p_yy"][i], phi_s=c["phi_s"][i], phi_f=c["phi_f"][i], phi_fs=c["phi_fs"][i],
+                         phi_fp=c["phi_fp"][i], persson_area=a["area_fraction"][i], persson_phi_p=a["phi_p_xx"][i],
+                         persson_phi_s=a["phi_s"][i], persson_phi_f=a["phi_f"][i], persson_phi_fs=a["phi_fs"][i],
+                         persson_phi_fp=a["phi_fp"][i], persson_p_cont=a["p_cont"][i]))
+        r = rows[-1]
+        log(f"  {f:9.4g}  {r['u_over_h']:6.3f}   {r['area_fraction']:.4f} / {r['persson_area']:.4f}      "
+            f"{phi_p:.4f} / {r['persson_phi_p']:.4f}      {r['phi_s']:+.4f} / {r['persson_phi_s']:+.4f}    "
+            f"{r['phi_f']:.3f}  {r['phi_fs']:.3f}  {r['phi_fp']:.3f}")
+    bands = T.params["bands"]
+    for d in times:
+        log(f"  band {d['index']}: {d['seconds']:.1f} s ({100 * d['seconds'] / total:.0f} %; contact "
+            f"{d['contact_seconds']:.1f} s, flow {d['flow_seconds']:.1f} s)")
+    tc, tf = sum(d["contact_seconds"] for d in times), sum(d["flow_seconds"] for d in times)
+    log(f"  all bands: contact {tc:.1f} s, flow {tf:.1f} s")
+    slow = max(times, key=lambda d: d["seconds"])
+    log(f"  slowest band {slow['index']} ({slow['seconds']:.1f} s); total {total:.1f} s "
+        f"({'within' if total <= 600 else 'above'} the 10-minute target)")
+    out = dict(seed=seed, cell=cell, band_n=band_n, loads=list(loads), E_r=E, psd=psd.parameters(), seconds=total,
+               persson_seconds=t_persson, bands=bands, band_seconds=times, rows=rows,
+               params={k: v for k, v in T.params.items() if k != "bands"})
+    path = Path("benchmarks/results/multiscale.json")
+    old = json.loads(path.read_text())["results"] if path.exists() else {}
+    old["spectrum"] = out
+    save("multiscale", old)
+    return out
+
+
 def run(sizes=None, seeds=None, rows=None, fine_cell=None):
     n = int(os.environ.get("BENCH_MULTISCALE_SIZE", 512)) if sizes is None else sizes
     seeds = ([int(x) for x in os.environ.get("BENCH_MULTISCALE_SEEDS", "0").split(",")] if seeds is None
              else list(seeds))
     rows = int(os.environ.get("BENCH_MULTISCALE_LAW_ROWS", 40)) if rows is None else rows
     m = int(os.environ.get("BENCH_MULTISCALE_FINE_CELL", 4)) if fine_cell is None else fine_cell
+    if os.environ.get("BENCH_MULTISCALE_BIAS", "0") == "spectrum":
+        return spectrum_study(seeds[0])
     out = [study(n, sd, rows, m) for sd in seeds]
     study_kind = os.environ.get("BENCH_MULTISCALE_BIAS", "0")
     bias = [bias_study(sd) for sd in seeds] if study_kind == "1" else []
