@@ -401,6 +401,71 @@ def spectrum_study(seed=0, *, cell=256, band_n=20, loads=SPECTRUM_LOADS, log=pri
     return out
 
 
+VALIDATION_LOADS = (0.005, 0.01, 0.02)
+
+
+def spectrum_validation(seeds=range(12), n=256, *, band_n=10, log=print):
+    """multiscale_table with two bands on their own cells against direct solves of other realizations of the same
+    spectrum (tests/test_multiscale_spectrum.py's configuration): q0 / qr / q1 = 2 / 4 / 32 2pi/L, H = 0.8,
+    h_rms = 1 um, E_r = 10 MPa, ``cell=128`` (bands [8, 32) on L/2 and [2, 8) on 2L, 128^2 each), loads
+    VALIDATION_LOADS E_r rms_slope; the direct solve (hard wall + cell_factors, gap cutoff 1e-3 h_rms on both
+    sides) of one n^2 surface on n/256 L (256: the test's L; 512: 2L, the coarsest band's own cell, 8 points per
+    shortest wavelength).  Per load the mean and sd over the seeds of multiscale / direct - 1 (phi_s:
+    multiscale - direct).  Results under ``spectrum_validation_<n>`` of benchmarks/results/multiscale.json."""
+    import json
+    from pathlib import Path
+
+    from homog import defaults
+    from homog.multiscale_spectrum import multiscale_table
+    from homog.reynolds import cell_factors
+
+    k = 2 * math.pi / L
+    psd = SelfAffinePSD(q0=2 * k, qr=4 * k, q1=32 * k, hurst=0.8, hrms=1e-6)
+    P = [f * E_R * psd.rms_slope for f in VALIDATION_LOADS]
+    gc = defaults.gap_cutoff(psd.hrms)
+    names = ("u", "A", "Ac", "phi_p", "phi_s", "phi_f", "phi_fs", "phi_fp")
+    rows = []
+    for seed in seeds:
+        t = time.perf_counter()
+        T = multiscale_table(psd, E_r=E_R, pressures=P, cell=128, band_n=band_n, seed=seed, gap_cutoff=gc)
+        tm = time.perf_counter() - t
+        t = time.perf_counter()
+        s = generate_surface(psd, (n, n), (L * n / 256, L * n / 256), seed=seed)
+        hw = ContactSolver(s.heights, s.size, E_r=E_R)
+        prev, d = None, []
+        for p in P:
+            prev = hw.solve(pressure=p, initial=None if prev is None else prev.pressure)
+            f = cell_factors(prev, hrms=s.hrms(), gap_cutoff=gc)
+            d.append(dict(u=f.mean_gap, A=f.area_fraction, Ac=prev.area_fraction,
+                          phi_p=0.5 * (f.phi_p[0, 0] + f.phi_p[1, 1]), phi_s=f.phi_s, phi_f=f.phi_f, phi_fs=f.phi_fs,
+                          phi_fp=f.phi_fp))
+        td = time.perf_counter() - t
+        c = T.columns
+        m = [dict(u=T.mean_gap[i], A=c["area_fraction"][i], Ac=c["contact_area"][i],
+                  phi_p=0.5 * (c["phi_p_xx"][i] + c["phi_p_yy"][i]), phi_s=c["phi_s"][i], phi_f=c["phi_f"][i],
+                  phi_fs=c["phi_fs"][i], phi_fp=c["phi_fp"][i]) for i in range(len(P))]
+        rows.append(dict(seed=seed, multi=m, direct=d, multiscale_seconds=tm, direct_seconds=td))
+        log(f"validation n {n} seed {seed}: multiscale {tm:.1f} s, direct {td:.1f} s; "
+            + "; ".join(f"{x}: phi_p {m[i]['phi_p']:.4f}/{d[i]['phi_p']:.4f} A {m[i]['A']:.4f}/{d[i]['A']:.4f}"
+                        for i, x in enumerate(VALIDATION_LOADS)))
+    summary = {}
+    for i, x in enumerate(VALIDATION_LOADS):
+        for nm in names:
+            a = np.array([r["multi"][i][nm] for r in rows])
+            b = np.array([r["direct"][i][nm] for r in rows])
+            e = a - b if nm == "phi_s" else a / b - 1
+            sd = float(e.std(ddof=1)) if e.size > 1 else float("nan")
+            summary.setdefault(nm, []).append(dict(load=x, mean=float(e.mean()), sd=sd, se=sd / math.sqrt(e.size)))
+            log(f"  load {x} {nm:6s}: {'diff' if nm == 'phi_s' else 'rel'} error mean {e.mean():+.4f}, sd {sd:.4f}, "
+                f"s.e. {sd / math.sqrt(e.size):.4f} ({e.size} seeds)")
+    out = dict(n=n, seeds=list(seeds), loads=list(VALIDATION_LOADS), rows=rows, summary=summary)
+    path = Path("benchmarks/results/multiscale.json")
+    old = json.loads(path.read_text())["results"] if path.exists() else {}
+    old[f"spectrum_validation_{n}"] = out
+    save("multiscale", old)
+    return out
+
+
 def run(sizes=None, seeds=None, rows=None, fine_cell=None):
     n = int(os.environ.get("BENCH_MULTISCALE_SIZE", 512)) if sizes is None else sizes
     seeds = ([int(x) for x in os.environ.get("BENCH_MULTISCALE_SEEDS", "0").split(",")] if seeds is None
