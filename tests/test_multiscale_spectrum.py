@@ -108,6 +108,55 @@ def test_one_band_is_band_table_exactly():
         assert np.array_equal(T.columns[k], ref.columns[k]), k
 
 
+def _smooth_finer_band(q_lo, *, hf=1e-12, lam=1e-7):
+    """A finer band without roughness (docs/theory.md, §Asymptotes: the limits of the factors far from contact):
+    phi_p = phi_fp = phi_f = 1, phi_s = phi_fs = 0 on every row, and an exponential traction-separation law
+    p = 0.1 E_r exp(-g / lam) (monotone, so the coarse contact is convex).  The table's rows span every coarse gap
+    the loads below reach, so the factors are read inside it (constant columns: PCHIP is exact)."""
+    from homog import FactorTable, InterfaceLaw
+    from homog.multiscale_flow import BandTable
+
+    gl = np.geomspace(1e-8, 2e-6, 40)
+    law = InterfaceLaw(mean_gap=gl, pressure=0.1 * E_R * np.exp(-gl / lam), area_fraction=1e-3 * np.exp(-gl / lam),
+                       hrms=hf)
+    g = np.geomspace(1e-10, 1e-3, 60)
+    one, zero = np.ones_like(g), np.zeros_like(g)
+    cols = dict(p_cont=0.1 * E_R * np.exp(-np.minimum(g, 2e-6) / lam), area_fraction=1e-12 * one, phi_p_xx=one,
+                phi_p_yy=one, phi_p_xy=zero, phi_s=zero, phi_f=one, phi_fs=zero, phi_fs_open=zero, phi_fp=one,
+                perc_x=one, perc_y=one)
+    t = FactorTable(mean_gap=g, hrms=hf, columns=cols, errors={k: zero for k in cols}, D=2.2, case="A",
+                    params=dict(band=dict(q_lo=q_lo), key="smooth"))
+    return BandTable(law=law, table=t, seconds={})
+
+
+def test_a_smooth_finer_band_gives_the_coarse_cell_of_its_own_gap():
+    # with a smooth finer band the band step's factors are cell_factors' of the coarse gap field the step's
+    # contact produced (phi_f and phi_fs at their grid values: a local mean separation has no rim), with h_rms the
+    # union's (the smooth band adds 1e-12 m in quadrature); round-off of the face formulas (the composite against
+    # cell_factors measured <= 1e-11, tests/test_multiscale_flow.py).  Case B of the coarsest band too
+    psd = SelfAffinePSD(q0=2 * K, qr=4 * K, q1=16 * K, hurst=0.8, hrms=1e-6)
+    spec = dict(spectrum_bands(psd, cell=64, points_per_wavelength=8, wavelengths=2)[1], index=1)
+    fine = _smooth_finer_band(spec["q_hi"])
+    s = band_surface(psd, spec, seed=4)
+    P = [f * E_R * psd.rms_slope for f in (0.02, 0.01)]
+    res = _warm_sweep(InterfaceContactSolver(s.heights, s.size, E_r=E_R, law=fine.law), sorted(P))
+    assert all(r.gap.min() > 0 for r in res)
+    hrms = math.hypot(1e-12, s.hrms())
+    for case in ("A", "B"):
+        bt = band_step(spec, fine, psd=psd, E_r=E_R, seed=4, gap_cutoff=GC, pressures=P, case=case, pockets="open")
+        t = bt.table
+        assert t.hrms == hrms and t.case == case and list(t.p_cont) == sorted(P)
+        for i, r in enumerate(res):
+            f = cell_factors(r.gap, s.size, hrms=hrms, gap_cutoff=0.0, case=case)
+            assert t.mean_gap[i] == pytest.approx(f.mean_gap, rel=1e-12)
+            assert t.columns["contact_area"][i] == pytest.approx(r.area_fraction, rel=1e-12)
+            for name, ref in (("phi_p_xx", f.phi_p[0, 0]), ("phi_p_yy", f.phi_p[1, 1]),
+                              ("phi_p_xy", 0.5 * (f.phi_p[0, 1] + f.phi_p[1, 0])), ("phi_s", f.phi_s),
+                              ("phi_fp", f.phi_fp), ("phi_fs", f.phi_fs_grid), ("phi_fs_open", f.phi_fs_grid),
+                              ("phi_f", f.phi_f_grid)):
+                assert t.columns[name][i] == pytest.approx(ref, rel=1e-10, abs=1e-12), (case, name)
+
+
 def test_open_pocket_column_is_the_composite_with_pockets_open():
     # the composite's phi_fs_open (coarse face sum + the local term read from the finer open limit) against
     # composite_cell_factors(pockets="open") on the same coarse gap: the same formula computed twice, to round-off
