@@ -159,7 +159,8 @@ def band_step(spec, finer=None, *, psd, E_r, seed, gap_cutoff, pressures=None, b
         if case != "A":
             raise ValueError("case = 'B' needs at least two bands here (band_table is case A); allowed: 'A' for a "
                              "spectrum that fits one band")
-        bt = band_table(s, E_r=E_r, pressures=xs, n=band_n, gap_cutoff=gap_cutoff, tol=tol)
+        bt = band_table(s, E_r=E_r, pressures=None if xs is None else sorted(xs), n=band_n, gap_cutoff=gap_cutoff,
+                        tol=tol)
         t = bt.table
         # the contact area without the rim: cell_factors' contact_fraction (u = 0), the law's A on the same rows
         cols = dict(t.columns, contact_area=np.asarray(t.columns["contact_fraction"], float))
@@ -278,11 +279,15 @@ def multiscale_table(psd, *, E_r, pressures, cell=256, seed=0, case="A", realiza
     gap_cutoff : the rim's regularisation (m), default ``homog.defaults.gap_cutoff(psd.hrms)`` (the whole
         surface's, as a direct solve of it would use).
     pockets : the pocket rule at every boundary (module docstring), default "patch".
+    tol : the contact solvers' tolerance (None: their defaults; the hard wall's for the finest band, the interface
+        solver's 1e-9 rms force balance / P for the others).
     progress : None or a callable, called after every band with a dict (realization, index, q_lo, q_hi, rows,
-        seconds, contact_seconds, flow_seconds, key).
+        seconds, contact_seconds, flow_seconds, beyond, key).
 
     ``params["bands"]``: per band, finest first, q_lo, q_hi (1/m), shape, size (m), hrms (m, the band's own, mean
-    over realizations), rows, seconds, contact_seconds, flow_seconds (summed over realizations); ``params["keys"]`` the coarsest band's key per
+    over realizations), rows, seconds, contact_seconds, flow_seconds (summed over realizations), beyond (the
+    largest fractions of the band's coarse cells and load outside the finer law's table, InterfaceContactResult.beyond;
+    empty for the finest band); ``params["keys"]`` the coarsest band's key per
     realization.  Known biases per band boundary (docs/multiscale.md): phi_p low near percolation, phi_fs high,
     A/A0 +3-4 %."""
     from .psd import SelfAffinePSD
@@ -305,7 +310,7 @@ def multiscale_table(psd, *, E_r, pressures, cell=256, seed=0, case="A", realiza
     xs_sorted = sorted(xs)
     tables, keys = [], []
     info = [dict(q_lo=b["q_lo"], q_hi=b["q_hi"], shape=list(b["shape"]), size=list(b["size"]), hrms=[], rows=[],
-                 seconds=0.0, contact_seconds=0.0, flow_seconds=0.0) for b in bands]
+                 seconds=0.0, contact_seconds=0.0, flow_seconds=0.0, beyond={}) for b in bands]
     t_all = time.perf_counter()
     for r in range(R):
         finer = None
@@ -322,15 +327,18 @@ def multiscale_table(psd, *, E_r, pressures, cell=256, seed=0, case="A", realiza
             info[k]["seconds"] += dt
             info[k]["contact_seconds"] += finer.seconds["contact"]
             info[k]["flow_seconds"] += finer.seconds["flow"]
+            for name, v in p.get("beyond", {}).items():  # coarse cells outside the finer law's table (max)
+                info[k]["beyond"][name] = max(info[k]["beyond"].get(name, 0.0), float(v))
             if progress is not None:
                 progress(dict(realization=r, index=k, q_lo=b["q_lo"], q_hi=b["q_hi"], rows=p["rows"], seconds=dt,
                               contact_seconds=finer.seconds["contact"], flow_seconds=finer.seconds["flow"],
-                              key=p["key"]))
+                              beyond=p.get("beyond", {}), key=p["key"]))
         t = finer.table
         if t.mean_gap.size != len(xs_sorted):
             raise ValueError(f"seed {seed + r}: {len(xs_sorted) - t.mean_gap.size} of the pressures {xs_sorted!r} Pa "
-                             "bring the finer bands into complete contact on the whole coarsest cell; allowed: "
-                             "pressures below that")
+                             "give no row: the finer bands in complete contact on the whole coarsest cell (or, for "
+                             "a spectrum that fits one band, no contact or complete contact of it); allowed: "
+                             "pressures inside that range")
         tables.append(t)
         keys.append(t.params["key"])
     for d in info:
