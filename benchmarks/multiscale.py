@@ -42,6 +42,9 @@ slope, one realization per band, seed ``BENCH_MULTISCALE_SEEDS`` (first entry); 
 contact / flow split, and, on the same rows, Persson's analytic factors (meanfield.persson_table at the table's
 mean separations) beside the numerical phi_p, phi_s and A/A0 against u / h_rms.  Results under the key
 ``spectrum`` of benchmarks/results/multiscale.json (merged into what is there).  Target <= 10 minutes here.
+Its validation where one grid resolves the spectrum is :func:`spectrum_validation` (``python -c "from
+benchmarks.multiscale import spectrum_validation; spectrum_validation(range(6), 512)"``): multiscale_table with
+two or three bands on their own cells against direct solves of other realizations.
 """
 from __future__ import annotations
 
@@ -404,14 +407,17 @@ def spectrum_study(seed=0, *, cell=256, band_n=20, loads=SPECTRUM_LOADS, log=pri
 VALIDATION_LOADS = (0.005, 0.01, 0.02)
 
 
-def spectrum_validation(seeds=range(12), n=256, *, band_n=10, log=print):
+def spectrum_validation(seeds=range(12), n=256, *, band_n=10, q1=32, length=None, log=print):
     """multiscale_table with two bands on their own cells against direct solves of other realizations of the same
     spectrum (tests/test_multiscale_spectrum.py's configuration): q0 / qr / q1 = 2 / 4 / 32 2pi/L, H = 0.8,
     h_rms = 1 um, E_r = 10 MPa, ``cell=128`` (bands [8, 32) on L/2 and [2, 8) on 2L, 128^2 each), loads
     VALIDATION_LOADS E_r rms_slope; the direct solve (hard wall + cell_factors, gap cutoff 1e-3 h_rms on both
     sides) of one n^2 surface on n/256 L (256: the test's L; 512: 2L, the coarsest band's own cell, 8 points per
     shortest wavelength).  Per load the mean and sd over the seeds of multiscale / direct - 1 (phi_s:
-    multiscale - direct).  Results under ``spectrum_validation_<n>`` of benchmarks/results/multiscale.json."""
+    multiscale - direct).  Results under ``spectrum_validation_<n>`` of benchmarks/results/multiscale.json.
+    ``q1`` (2pi/L) other than 32 gives more bands (64: [16, 64) on L/4, [4, 16) on L, [2, 4) on 2L, two
+    boundaries) with the direct cell ``length`` L (default n / 256; for q1 = 64 give n = 1024, length = 2: 8 points
+    per shortest wavelength on the coarsest band's cell); results then under ``spectrum_validation_<n>_q<q1>``."""
     import json
     from pathlib import Path
 
@@ -420,9 +426,10 @@ def spectrum_validation(seeds=range(12), n=256, *, band_n=10, log=print):
     from homog.reynolds import cell_factors
 
     k = 2 * math.pi / L
-    psd = SelfAffinePSD(q0=2 * k, qr=4 * k, q1=32 * k, hurst=0.8, hrms=1e-6)
+    psd = SelfAffinePSD(q0=2 * k, qr=4 * k, q1=q1 * k, hurst=0.8, hrms=1e-6)
     P = [f * E_R * psd.rms_slope for f in VALIDATION_LOADS]
     gc = defaults.gap_cutoff(psd.hrms)
+    side = L * (n / 256 if length is None else length)
     names = ("u", "A", "Ac", "phi_p", "phi_s", "phi_f", "phi_fs", "phi_fp")
     rows = []
     for seed in seeds:
@@ -430,7 +437,7 @@ def spectrum_validation(seeds=range(12), n=256, *, band_n=10, log=print):
         T = multiscale_table(psd, E_r=E_R, pressures=P, cell=128, band_n=band_n, seed=seed, gap_cutoff=gc)
         tm = time.perf_counter() - t
         t = time.perf_counter()
-        s = generate_surface(psd, (n, n), (L * n / 256, L * n / 256), seed=seed)
+        s = generate_surface(psd, (n, n), (side, side), seed=seed)
         hw = ContactSolver(s.heights, s.size, E_r=E_R)
         prev, d = None, []
         for p in P:
@@ -445,7 +452,8 @@ def spectrum_validation(seeds=range(12), n=256, *, band_n=10, log=print):
                   phi_p=0.5 * (c["phi_p_xx"][i] + c["phi_p_yy"][i]), phi_s=c["phi_s"][i], phi_f=c["phi_f"][i],
                   phi_fs=c["phi_fs"][i], phi_fp=c["phi_fp"][i]) for i in range(len(P))]
         rows.append(dict(seed=seed, multi=m, direct=d, multiscale_seconds=tm, direct_seconds=td))
-        log(f"validation n {n} seed {seed}: multiscale {tm:.1f} s, direct {td:.1f} s; "
+        log(f"validation n {n} q1 {q1} seed {seed}: {len(T.params['bands'])} bands, multiscale {tm:.1f} s, direct "
+            f"{td:.1f} s; "
             + "; ".join(f"{x}: phi_p {m[i]['phi_p']:.4f}/{d[i]['phi_p']:.4f} A {m[i]['A']:.4f}/{d[i]['A']:.4f}"
                         for i, x in enumerate(VALIDATION_LOADS)))
     summary = {}
@@ -458,10 +466,11 @@ def spectrum_validation(seeds=range(12), n=256, *, band_n=10, log=print):
             summary.setdefault(nm, []).append(dict(load=x, mean=float(e.mean()), sd=sd, se=sd / math.sqrt(e.size)))
             log(f"  load {x} {nm:6s}: {'diff' if nm == 'phi_s' else 'rel'} error mean {e.mean():+.4f}, sd {sd:.4f}, "
                 f"s.e. {sd / math.sqrt(e.size):.4f} ({e.size} seeds)")
-    out = dict(n=n, seeds=list(seeds), loads=list(VALIDATION_LOADS), rows=rows, summary=summary)
+    out = dict(n=n, q1=q1, length=side / L, seeds=list(seeds), loads=list(VALIDATION_LOADS), rows=rows,
+               summary=summary, bands=T.params["bands"])
     path = Path("benchmarks/results/multiscale.json")
     old = json.loads(path.read_text())["results"] if path.exists() else {}
-    old[f"spectrum_validation_{n}"] = out
+    old[f"spectrum_validation_{n}" + ("" if q1 == 32 else f"_q{q1}")] = out
     save("multiscale", old)
     return out
 
