@@ -34,6 +34,17 @@ direct solve's edge-layer phi_fs, on the surface and on its spectral-gap twin (m
 removed), and the composite on 64^2 and 256^2 coarse grids; some 3-4 minutes per seed here (15 min for seeds 0-3).
 With them, the open-pocket corrections of the local term (composite_cell_factors(pockets="open" / "patch")) against
 the same direct solves.
+
+``BENCH_MULTISCALE_BIAS=spectrum`` runs only the issue's full-spectrum target (:func:`spectrum_study`, in place of
+the 512^2 two-band study): ``homog.multiscale_table`` of the paper's reference PSD (q0 / qr / q1 = 2e3 / 2e5 /
+7.8e9 1/m, H = 0.8, h_rms = 1 um, E_r = 6.67 MPa; 8 bands of 256^2), 20 nominal pressures 0.002 ... 0.1 E_r rms
+slope, one realization per band, seed ``BENCH_MULTISCALE_SEEDS`` (first entry); prints the time per band and its
+contact / flow split, and, on the same rows, Persson's analytic factors (meanfield.persson_table at the table's
+mean separations) beside the numerical phi_p, phi_s and A/A0 against u / h_rms.  Results under the key
+``spectrum`` of benchmarks/results/multiscale.json (merged into what is there).  Target <= 10 minutes here.
+Its validation where one grid resolves the spectrum is :func:`spectrum_validation` (``python -c "from
+benchmarks.multiscale import spectrum_validation; spectrum_validation(range(6), 512)"``): multiscale_table with
+two or three bands on their own cells against direct solves of other realizations.
 """
 from __future__ import annotations
 
@@ -329,12 +340,149 @@ def phifs_study(seed, gap=False, refine=(64, 256), log=print):
     return out
 
 
+SPECTRUM_LOADS = tuple(float(x) for x in np.geomspace(0.002, 0.1, 20))  # units of E_r rms_slope
+
+
+def spectrum_study(seed=0, *, cell=256, band_n=20, loads=SPECTRUM_LOADS, log=print):
+    """The issue's target: the full-spectrum table of the reference PSD (module docstring), with Persson's
+    analytic factors on the same rows.  Returns a JSON-able dict."""
+    import json
+    from pathlib import Path
+
+    from homog.multiscale_spectrum import multiscale_table
+    from meanfield.flowfactors import persson_table
+
+    E = 6.67e6
+    psd = SelfAffinePSD(q0=2e3, qr=2e5, q1=7.8e9, hurst=0.8, hrms=1e-6)
+    P = [f * E * psd.rms_slope for f in loads]
+    times = []
+
+    def progress(d):
+        times.append(d)
+        log(f"  band {d['index']} [{d['q_lo']:.3g}, {d['q_hi']:.3g}] 1/m: {d['rows']} rows, {d['seconds']:.1f} s "
+            f"(contact {d['contact_seconds']:.1f} s, flow {d['flow_seconds']:.1f} s)")
+
+    t0 = time.perf_counter()
+    T = multiscale_table(psd, E_r=E, pressures=P, cell=cell, seed=seed, band_n=band_n, progress=progress)
+    total = time.perf_counter() - t0
+    t1 = time.perf_counter()
+    A = persson_table(psd, E_r=E, separations=T.mean_gap, gap_cutoff=T.params["gap_cutoff"])
+    t_persson = time.perf_counter() - t1
+    h = psd.hrms
+    rows = []
+    log(f"spectrum seed {seed}: {total:.1f} s for {len(T.params['bands'])} bands (Persson table {t_persson:.1f} s)")
+    log("  p/(E slope)   u/h    A/A0 num / Persson   phi_p num / Persson   phi_s num / Persson   phi_f  phi_fs  phi_fp")
+    for i, f in enumerate(loads):
+        c, a = T.columns, A.columns
+        phi_p = 0.5 * (c["phi_p_xx"][i] + c["phi_p_yy"][i])
+        rows.append(dict(load=f, pressure=P[i], u_over_h=T.mean_gap[i] / h, area_fraction=c["area_fraction"][i],
+                         contact_area=c["contact_area"][i], phi_p=phi_p, phi_p_xx=c["phi_p_xx"][i],
+                         phi_p_yy=c["phi_p_yy"][i], phi_s=c["phi_s"][i], phi_f=c["phi_f"][i], phi_fs=c["phi_fs"][i],
+                         phi_fp=c["phi_fp"][i], persson_area=a["area_fraction"][i], persson_phi_p=a["phi_p_xx"][i],
+                         persson_phi_s=a["phi_s"][i], persson_phi_f=a["phi_f"][i], persson_phi_fs=a["phi_fs"][i],
+                         persson_phi_fp=a["phi_fp"][i], persson_p_cont=a["p_cont"][i]))
+        r = rows[-1]
+        log(f"  {f:9.4g}  {r['u_over_h']:6.3f}   {r['area_fraction']:.4f} / {r['persson_area']:.4f}      "
+            f"{phi_p:.4f} / {r['persson_phi_p']:.4f}      {r['phi_s']:+.4f} / {r['persson_phi_s']:+.4f}    "
+            f"{r['phi_f']:.3f}  {r['phi_fs']:.3f}  {r['phi_fp']:.3f}")
+    bands = T.params["bands"]
+    for d in times:
+        log(f"  band {d['index']}: {d['seconds']:.1f} s ({100 * d['seconds'] / total:.0f} %; contact "
+            f"{d['contact_seconds']:.1f} s, flow {d['flow_seconds']:.1f} s)")
+    tc, tf = sum(d["contact_seconds"] for d in times), sum(d["flow_seconds"] for d in times)
+    log(f"  all bands: contact {tc:.1f} s, flow {tf:.1f} s")
+    slow = max(times, key=lambda d: d["seconds"])
+    log(f"  slowest band {slow['index']} ({slow['seconds']:.1f} s); total {total:.1f} s "
+        f"({'within' if total <= 600 else 'above'} the 10-minute target)")
+    out = dict(seed=seed, cell=cell, band_n=band_n, loads=list(loads), E_r=E, psd=psd.parameters(), seconds=total,
+               persson_seconds=t_persson, bands=bands, band_seconds=times, rows=rows,
+               params={k: v for k, v in T.params.items() if k != "bands"})
+    path = Path("benchmarks/results/multiscale.json")
+    old = json.loads(path.read_text())["results"] if path.exists() else {}
+    old["spectrum"] = out
+    save("multiscale", old)
+    return out
+
+
+VALIDATION_LOADS = (0.005, 0.01, 0.02)
+
+
+def spectrum_validation(seeds=range(12), n=256, *, band_n=10, q1=32, length=None, log=print):
+    """multiscale_table with two bands on their own cells against direct solves of other realizations of the same
+    spectrum (tests/test_multiscale_spectrum.py's configuration): q0 / qr / q1 = 2 / 4 / 32 2pi/L, H = 0.8,
+    h_rms = 1 um, E_r = 10 MPa, ``cell=128`` (bands [8, 32) on L/2 and [2, 8) on 2L, 128^2 each), loads
+    VALIDATION_LOADS E_r rms_slope; the direct solve (hard wall + cell_factors, gap cutoff 1e-3 h_rms on both
+    sides) of one n^2 surface on n/256 L (256: the test's L; 512: 2L, the coarsest band's own cell, 8 points per
+    shortest wavelength).  Per load the mean and sd over the seeds of multiscale / direct - 1 (phi_s:
+    multiscale - direct).  Results under ``spectrum_validation_<n>`` of benchmarks/results/multiscale.json.
+    ``q1`` (2pi/L) other than 32 gives more bands (64: [16, 64) on L/4, [4, 16) on L, [2, 4) on 2L, two
+    boundaries) with the direct cell ``length`` L (default n / 256; for q1 = 64 give n = 1024, length = 2: 8 points
+    per shortest wavelength on the coarsest band's cell); results then under ``spectrum_validation_<n>_q<q1>``."""
+    import json
+    from pathlib import Path
+
+    from homog import defaults
+    from homog.multiscale_spectrum import multiscale_table
+    from homog.reynolds import cell_factors
+
+    k = 2 * math.pi / L
+    psd = SelfAffinePSD(q0=2 * k, qr=4 * k, q1=q1 * k, hurst=0.8, hrms=1e-6)
+    P = [f * E_R * psd.rms_slope for f in VALIDATION_LOADS]
+    gc = defaults.gap_cutoff(psd.hrms)
+    side = L * (n / 256 if length is None else length)
+    names = ("u", "A", "Ac", "phi_p", "phi_s", "phi_f", "phi_fs", "phi_fp")
+    rows = []
+    for seed in seeds:
+        t = time.perf_counter()
+        T = multiscale_table(psd, E_r=E_R, pressures=P, cell=128, band_n=band_n, seed=seed, gap_cutoff=gc)
+        tm = time.perf_counter() - t
+        t = time.perf_counter()
+        s = generate_surface(psd, (n, n), (side, side), seed=seed)
+        hw = ContactSolver(s.heights, s.size, E_r=E_R)
+        prev, d = None, []
+        for p in P:
+            prev = hw.solve(pressure=p, initial=None if prev is None else prev.pressure)
+            f = cell_factors(prev, hrms=s.hrms(), gap_cutoff=gc)
+            d.append(dict(u=f.mean_gap, A=f.area_fraction, Ac=prev.area_fraction,
+                          phi_p=0.5 * (f.phi_p[0, 0] + f.phi_p[1, 1]), phi_s=f.phi_s, phi_f=f.phi_f, phi_fs=f.phi_fs,
+                          phi_fp=f.phi_fp))
+        td = time.perf_counter() - t
+        c = T.columns
+        m = [dict(u=T.mean_gap[i], A=c["area_fraction"][i], Ac=c["contact_area"][i],
+                  phi_p=0.5 * (c["phi_p_xx"][i] + c["phi_p_yy"][i]), phi_s=c["phi_s"][i], phi_f=c["phi_f"][i],
+                  phi_fs=c["phi_fs"][i], phi_fp=c["phi_fp"][i]) for i in range(len(P))]
+        rows.append(dict(seed=seed, multi=m, direct=d, multiscale_seconds=tm, direct_seconds=td))
+        log(f"validation n {n} q1 {q1} seed {seed}: {len(T.params['bands'])} bands, multiscale {tm:.1f} s, direct "
+            f"{td:.1f} s; "
+            + "; ".join(f"{x}: phi_p {m[i]['phi_p']:.4f}/{d[i]['phi_p']:.4f} A {m[i]['A']:.4f}/{d[i]['A']:.4f}"
+                        for i, x in enumerate(VALIDATION_LOADS)))
+    summary = {}
+    for i, x in enumerate(VALIDATION_LOADS):
+        for nm in names:
+            a = np.array([r["multi"][i][nm] for r in rows])
+            b = np.array([r["direct"][i][nm] for r in rows])
+            e = a - b if nm == "phi_s" else a / b - 1
+            sd = float(e.std(ddof=1)) if e.size > 1 else float("nan")
+            summary.setdefault(nm, []).append(dict(load=x, mean=float(e.mean()), sd=sd, se=sd / math.sqrt(e.size)))
+            log(f"  load {x} {nm:6s}: {'diff' if nm == 'phi_s' else 'rel'} error mean {e.mean():+.4f}, sd {sd:.4f}, "
+                f"s.e. {sd / math.sqrt(e.size):.4f} ({e.size} seeds)")
+    out = dict(n=n, q1=q1, length=side / L, seeds=list(seeds), loads=list(VALIDATION_LOADS), rows=rows,
+               summary=summary, bands=T.params["bands"])
+    path = Path("benchmarks/results/multiscale.json")
+    old = json.loads(path.read_text())["results"] if path.exists() else {}
+    old[f"spectrum_validation_{n}" + ("" if q1 == 32 else f"_q{q1}")] = out
+    save("multiscale", old)
+    return out
+
+
 def run(sizes=None, seeds=None, rows=None, fine_cell=None):
     n = int(os.environ.get("BENCH_MULTISCALE_SIZE", 512)) if sizes is None else sizes
     seeds = ([int(x) for x in os.environ.get("BENCH_MULTISCALE_SEEDS", "0").split(",")] if seeds is None
              else list(seeds))
     rows = int(os.environ.get("BENCH_MULTISCALE_LAW_ROWS", 40)) if rows is None else rows
     m = int(os.environ.get("BENCH_MULTISCALE_FINE_CELL", 4)) if fine_cell is None else fine_cell
+    if os.environ.get("BENCH_MULTISCALE_BIAS", "0") == "spectrum":
+        return spectrum_study(seeds[0])
     out = [study(n, sd, rows, m) for sd in seeds]
     study_kind = os.environ.get("BENCH_MULTISCALE_BIAS", "0")
     bias = [bias_study(sd) for sd in seeds] if study_kind == "1" else []
