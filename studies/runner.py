@@ -22,7 +22,9 @@ seconds to minutes; with ``[factors] cell_check`` one more realization in a cell
 correlation direction, for the finite-cell error bars), one per variant for analytic tables and for Stribeck curves, one per (variant, supply) for
 a rod seal (both strokes swept over the speeds, ``[rodseal]``; with both supplies the carried task continues from
 the flooded task's stored strokes, a dependency its payload names in ``after``, and the macroscale tasks run in
-rounds, each once what it reads exists; on analytic factors both read the variant's analytic table task).  Which tasks a factor source needs, how its
+rounds, each once what it reads exists; on analytic factors both read the variant's analytic table task), and for a
+multiscale table one per (variant, realization, band), finest first, each reading the finer band's file (the factor
+tasks run in rounds too).  Which tasks a factor source needs, how its
 table is built and merged is the source's own (:mod:`studies.sources`); the macroscale kinds are
 :data:`MACRO_TASKS`.  Each task writes its own
 HDF5 file ``OUT/tasks/<scene>/<task>-<content hash>.h5`` by write-then-rename, so workers never share a file and a
@@ -346,7 +348,9 @@ def execute(payload: dict, path: str, needs: dict | None = None) -> str:
     with atomic_h5(path) as f:
         f.attrs["task"] = json.dumps(payload, default=str)
         if kind in _FACTOR_TASK_KINDS:
-            _FACTOR_TASK_KINDS[kind].build(payload, psd).to_hdf5(f.create_group("factors"))
+            # ``needs``: the factor tasks it reads (a multiscale band: the finer band's file)
+            reads = {i: pth for i, pth in (needs or {}).items() if i in payload.get("needs", ())} or None
+            _FACTOR_TASK_KINDS[kind].build(payload, psd, reads).to_hdf5(f.create_group("factors"))
         else:
             # ``needs``: the factor tasks it reads (the source's), and the macroscale tasks it continues from
             # (``after``: a rod seal's carried supply on its flooded one)
@@ -465,7 +469,16 @@ def run(scene: Scene, out, *, executor=None, shard=None, log=print, progress=Non
     with ctx as ex, _progress(len(pending_of(p)), disable) as bar:
         while True:  # factor tables; with realizations = "auto", in rounds planned from the finished ones
             stage1 = [t for t in pending_of(p) if t.kind in SOURCES]
-            run_stage(ex, bar, stage1)
+            # factor tasks that read others (a multiscale band reads the finer band's file) in rounds: those whose
+            # inputs exist, then those that waited for them; what still waits is logged by the last call
+            todo = stage1
+            while todo and not failed:
+                now = [t for t in todo if _ready(p, t)]
+                if not now:
+                    break
+                run_stage(ex, bar, now)
+                todo = [t for t in todo if t not in now]
+            run_stage(ex, bar, [t for t in todo if not failed])
             if failed or not p.unsettled or not stage1:
                 break
             p = plan(scene, out)

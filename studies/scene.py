@@ -151,6 +151,9 @@ class FactorsSpec:
     # correlation direction): False, True (every variant) or "anisotropic" (variants with tripp != 1, where the
     # cell's length is the dominant error, docs/rim.md; at tripp = 1 it was within the sampling error)
     cell_check: bool | str = False
+    # [factors.multiscale]: options of the multiscale source's band tasks (studies.sources.MULTISCALE_DEFAULTS:
+    # cell, the band grid; rows, loads per band; pockets, the rule at the band boundaries); None: the defaults
+    multiscale: dict | None = None
 
 
 @dataclass(frozen=True)
@@ -204,6 +207,8 @@ class Scene:
         d.pop("source")
         if d["rodseal"] is None:  # the content (and hash) of scenes without a rod seal stays as it was
             d.pop("rodseal")
+        if d["factors"] is not None and d["factors"]["multiscale"] is None:  # likewise without multiscale options
+            d["factors"].pop("multiscale")
         return d
 
     @property
@@ -251,6 +256,9 @@ def parse_scene(data: dict, *, where="scene", source="") -> Scene:
     E_r = float(_num(f"{where}.material", "E_r", data["material"]["E_r"], lo=0.0, lo_open=True))
     default_sources = ("numerical",) if topography else FactorsSpec().sources
     factors = _factors(where, data["factors"], default_sources) if "factors" in data else None
+    if factors is not None and "multiscale" in factors.sources and (topography or not psd):
+        _err(f"{where}.factors", "sources with 'multiscale' need a [psd] (a spectrum to cut into bands); a measured "
+                                 "map or a smooth scene has none: allowed sources there: 'numerical', 'analytic'")
     # on a measured map, "analytic" means Persson's theory on the map's own tabulated spectrum
     # (homog.TabulatedPSD.from_surface: angular-averaged periodogram, its D)
     stribeck = _stribeck(where, data["stribeck"], factors, variants) if "stribeck" in data else None
@@ -289,6 +297,10 @@ def _factors(where, f, default_sources) -> FactorsSpec:
     cell_check = f.get("cell_check", d.cell_check)
     if not (isinstance(cell_check, bool) or cell_check == "anisotropic"):
         _err(w, f"cell_check = {cell_check!r}; allowed: true, false, 'anisotropic'")
+    multiscale = _multiscale(w, f["multiscale"]) if "multiscale" in f else None
+    if "multiscale" in src and f.get("realizations") == "auto":
+        _err(w, "realizations = 'auto' is not available with the 'multiscale' source (a band chain per "
+                "realization); allowed: an integer")
     return FactorsSpec(
         sources=src,
         loads=Range.parse(w, "loads", f["loads"]) if "loads" in f else d.loads,
@@ -307,7 +319,26 @@ def _factors(where, f, default_sources) -> FactorsSpec:
         shear=shear,
         refine_percolation=int(_num(w, "refine_percolation", f.get("refine_percolation", d.refine_percolation),
                                     lo=0, hi=64, integer=True)),
-        cell_check=cell_check)
+        cell_check=cell_check, multiscale=multiscale)
+
+
+def _multiscale(where, m) -> dict:
+    """[factors.multiscale]: cell (a band's grid, 32 .. 1024 points per side), rows (loads per band, 4 .. 200) and
+    pockets ('patch', 'closed', 'open'; homog.multiscale_flow.composite_cell_factors)."""
+    w = f"{where}.multiscale"
+    if not isinstance(m, dict):
+        _err(w, f"{m!r}; allowed: a table with cell, rows, pockets")
+    _check_keys(w, m, ("cell", "rows", "pockets"))
+    out = {}
+    if "cell" in m:
+        out["cell"] = int(_num(w, "cell", m["cell"], lo=32, hi=1024, integer=True))
+    if "rows" in m:
+        out["rows"] = int(_num(w, "rows", m["rows"], lo=4, hi=200, integer=True))
+    if "pockets" in m:
+        if m["pockets"] not in ("patch", "closed", "open"):
+            _err(w, f"pockets = {m['pockets']!r}; allowed: 'patch', 'closed', 'open'")
+        out["pockets"] = m["pockets"]
+    return out
 
 
 def _stribeck(where, s, factors, variants) -> StribeckSpec:

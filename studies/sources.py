@@ -5,7 +5,7 @@ its tasks into the study store.
 Each source kind implements :class:`SourceKind`; :data:`SOURCES` maps the names a scene uses (``[factors]
 sources``, ``[stribeck] factors``) to them.  The runner (``studies/runner.py``) and the scene's validation
 (``studies/scene.py``) call only these members and never test a source's name, so a new factor source (say a
-multiscale table) is one class here and its entry in :data:`SOURCES`.
+whole-spectrum multiscale table, :class:`MultiscaleSource`) is one class here and its entry in :data:`SOURCES`.
 
 What a kind provides (the runner calls them in this order):
 
@@ -18,12 +18,15 @@ What a kind provides (the runner calls them in this order):
   plan's notes) on this source adds to its payload (the spectrum's q1, the tasks it waits for, a measured map's
   file), or None where it cannot be planned yet; ``shared``: the macroscale kind has several tasks per variant
   (a rod seal's supplies), which then read the variant's planned table task rather than each building its own;
-* ``build(payload, psd)``: in the worker, the table of one of its tasks (payload kinds ``task_kinds``);
+* ``build(payload, psd, needs)``: in the worker, the table of one of its tasks (payload kinds ``task_kinds``; an
+  object with ``to_hdf5(group)``); ``needs`` maps the ids of the factor tasks it reads (its payload's ``needs``:
+  a multiscale band reads the finer band's file) to their files, None where it reads none;
 * ``macro_source(payload, psd, needs)``: in the worker, the factor source a macroscale task runs on;
 * ``merge(tasks, group, scene)``: the variant's tasks of this source into the store's group of the variant.
 """
 from __future__ import annotations
 
+import json
 import math
 from dataclasses import dataclass
 from typing import Callable, Protocol, runtime_checkable
@@ -34,7 +37,7 @@ import numpy as np
 from homog.cell import choose_cell
 from homog.factors import FactorTable, combine_realizations, with_finite_cell
 
-__all__ = ["SourceKind", "VariantPlan", "SOURCES", "NumericalSource", "AnalyticSource", "grid_for",
+__all__ = ["SourceKind", "VariantPlan", "SOURCES", "NumericalSource", "AnalyticSource", "MultiscaleSource", "grid_for",
            "contact_tol_for", "merge_tables", "read_table", "load_topography"]
 
 # measured cost model (this machine, one core): contact load path + x/y cell problems at 256^2 ~ 0.45 s per load;
@@ -75,7 +78,7 @@ class SourceKind(Protocol):
 
     def macro_inputs(self, vp: VariantPlan, tasks, label: str, shared: bool = False) -> dict | None: ...
 
-    def build(self, payload, psd): ...
+    def build(self, payload, psd, needs=None): ...
 
     def macro_source(self, payload, psd, needs): ...
 
@@ -271,7 +274,7 @@ class NumericalSource:
         # it would read now (with the ids alone, changed [factors] settings reused a stale curve on resume)
         return dict(q1=vp.q1, needs=[t.id for t in needs], tables=[t.key for t in needs])
 
-    def build(self, payload, psd):
+    def build(self, payload, psd, needs=None):
         if payload["kind"] == "topography":
             from homog.factors import surface_factor_table
 
@@ -352,7 +355,7 @@ class AnalyticSource:
             return dict(q1=None, file=vp.topography["file"], sha256=vp.topography["sha256"])
         return dict(q1=vp.psd.q1)
 
-    def build(self, payload, psd):
+    def build(self, payload, psd, needs=None):
         from meanfield.flowfactors import persson_table
 
         return persson_table(psd, E_r=payload["E_r"], separations=np.array(payload["u_over_h"]) * psd.hrms,
@@ -372,4 +375,140 @@ class AnalyticSource:
         _copy_group(tasks, group, self.name)
 
 
-SOURCES: dict = {s.name: s for s in (NumericalSource(), AnalyticSource())}
+# the multiscale band tasks' options ([factors.multiscale]) and their defaults: each band on a ``cell``^2 grid
+# (homog.multiscale.spectrum_bands: 8 points per shortest wavelength, 4 longest wavelengths per cell), ``rows``
+# loads per band, the pocket rule at every band boundary (homog.multiscale_spectrum)
+MULTISCALE_DEFAULTS = dict(cell=256, rows=20, pockets="patch")
+
+
+@dataclass(frozen=True)
+class _BandFile:
+    """What a multiscale band task writes: its BandTable (law and table, :func:`homog.multiscale_spectrum.
+    write_band_table`) in the task file's ``factors`` group."""
+
+    band: object
+
+    def to_hdf5(self, group):
+        from homog.multiscale_spectrum import write_band_table
+
+        write_band_table(group, self.band)
+
+
+def read_band(path):
+    """The BandTable of a multiscale band task's file."""
+    from homog.multiscale_spectrum import read_band_table
+
+    with h5py.File(path, "r") as f:
+        return read_band_table(f["factors"])
+
+
+@dataclass(frozen=True)
+class MultiscaleSource:
+    """Whole-spectrum tables band by band (:func:`homog.multiscale_table`, docs/multiscale.md): the spectrum cut
+    into bands that each fit one periodic cell (:func:`homog.multiscale.spectrum_bands`), one task per (variant,
+    realization, band), finest first, each reading the finer band's task file (its interface law and factor
+    table) and writing its own (:func:`homog.multiscale_spectrum.band_step`).  A band's task is keyed by its
+    content, the finer band's key included, so a finer band that several scenes of one output folder share is
+    computed once (the runner reuses a file of the same key).  The coarsest band is solved at the scene's
+    ``loads`` (p / (E_r rms_slope) of the whole spectrum); its tables of the realizations combine into the
+    variant's table (mean and standard error).  Not truncated: the tables hold the whole spectrum to its q1,
+    unless another of the scene's sources limits it."""
+
+    name: str = "multiscale"
+    task_kinds: tuple = ("multiscale_band",)
+    macro_needs_tasks: bool = True
+
+    def q1_limit(self, scene, psd):
+        return psd.q1
+
+    @staticmethod
+    def options(scene) -> dict:
+        return dict(MULTISCALE_DEFAULTS, **(scene.factors.multiscale or {}))
+
+    def plan(self, vp):
+        from homog.multiscale import spectrum_bands
+
+        scene, f, v = vp.scene, vp.scene.factors, vp.variant
+        o = self.options(scene)
+        psd = vp.psd.truncated(q1=vp.q1) if vp.q1 < vp.psd.q1 else vp.psd
+        bands = spectrum_bands(psd, cell=o["cell"])
+        pressures = sorted((f.loads.values() * scene.E_r * psd.rms_slope).tolist())
+        vp.notes.append(f"{v}: multiscale -> {len(bands)} bands of {o['cell']}^2 from q = {bands[-1]['q_lo']:.3g} "
+                        f"to {bands[0]['q_hi']:.3g} 1/m, {o['rows']} rows each, finest first")
+        cost = SECONDS_PER_LOAD_256 * (o["cell"] / 256) ** 2 * o["rows"]
+        tasks = []
+        for r in range(f.realizations):
+            finer = None
+            for k, b in enumerate(bands):
+                last = k == len(bands) - 1
+                spec = dict(q_lo=float(b["q_lo"]), q_hi=float(b["q_hi"]), shape=[int(n) for n in b["shape"]],
+                            size=[float(x) for x in b["size"]], index=k)
+                payload = dict(kind="multiscale_band", psd=vp.psd.parameters(), q1=vp.q1, E_r=scene.E_r, spec=spec,
+                               seed=scene.seed + r, gap_cutoff=f.gap_cutoff * psd.hrms, band_n=o["rows"],
+                               pockets=o["pockets"],
+                               case=f.case if last else "A", pressures=pressures if last else None)
+                if finer is not None:  # the finer band's file, by id (the runner's needs) and content (the key)
+                    payload.update(needs=[finer.id], finer=finer.key)
+                finer = vp.task(id=f"multiscale/{v}/r{r}/band{k}", kind=self.name, payload=payload, cost=cost)
+                tasks.append(finer)
+        return tasks
+
+    def plan_map(self, vp):
+        raise ValueError("sources with 'multiscale' need a [psd] (a spectrum to cut into bands); a measured map "
+                         "is one cell: use 'numerical'")
+
+    @staticmethod
+    def _coarsest(tasks, variant):
+        mine = [t for t in tasks if t.kind == "multiscale" and t.variant == variant]
+        top = max((t.payload["spec"]["index"] for t in mine), default=None)
+        return [t for t in mine if t.payload["spec"]["index"] == top]
+
+    def macro_inputs(self, vp, tasks, label, shared=False):
+        needs = self._coarsest(tasks, vp.variant)
+        vp.notes.append(f"{vp.variant}: {label} on the multiscale table (the coarsest band of {len(needs)} "
+                        "realization(s))")
+        return dict(q1=vp.q1, needs=[t.id for t in needs], tables=[t.key for t in needs])
+
+    def build(self, payload, psd, needs=None):
+        from homog.multiscale_spectrum import band_step
+
+        finer = None
+        if payload.get("needs"):
+            finer = read_band(needs[payload["needs"][0]])
+            if finer.table.params.get("key") is None:
+                raise ValueError(f"the finer band's file {needs[payload['needs'][0]]} carries no key")
+        bt = band_step(payload["spec"], finer, psd=psd, E_r=payload["E_r"], seed=payload["seed"],
+                       gap_cutoff=payload["gap_cutoff"], pressures=payload["pressures"], band_n=payload["band_n"],
+                       case=payload["case"], pockets=payload["pockets"])
+        if payload["pressures"] is not None and bt.table.params["dropped"]:
+            # a curve on fewer rows than the scene's loads would be a quietly truncated table
+            raise ValueError(f"{bt.table.params['dropped']} of the loads {payload['pressures']} Pa bring the finer "
+                             "bands into complete contact on the whole coarsest cell; allowed: [factors] loads below "
+                             "that")
+        return _BandFile(bt)
+
+    @staticmethod
+    def _variant_table(paths):
+        tables = sorted((read_band(p).table for p in paths), key=lambda t: t.params["seed"])
+        return combine_realizations(tables, params=dict(tables[0].params, source="multiscale",
+                                                        realizations=len(tables),
+                                                        seeds=[t.params["seed"] for t in tables]))
+
+    def macro_source(self, payload, psd, needs):
+        # the realizations in the order of their seeds: the combined table is the same bit for bit
+        return self._variant_table(list(needs.values()))
+
+    def merge(self, tasks, group, scene):
+        if not tasks:
+            return
+        top = sorted(self._coarsest(tasks, tasks[0].variant), key=lambda t: t.id)
+        tab = self._variant_table([t.path for t in top])
+        gn = group.create_group(self.name)
+        tab.to_hdf5(gn)
+        gn.attrs["sampling_error"] = tab.sampling_error()
+        first = sorted([t for t in tasks if t.id.split("/")[2] == top[0].id.split("/")[2]],
+                       key=lambda t: t.payload["spec"]["index"])
+        gn.attrs["bands"] = json.dumps([dict(t.payload["spec"], task=t.path.name) for t in first])
+
+
+SOURCES: dict = {s.name: s for s in (NumericalSource(), AnalyticSource(), MultiscaleSource())}

@@ -1,0 +1,110 @@
+"""The multiscale factor source in scenes (studies.sources.MultiscaleSource): its band tasks, their reuse, and the
+batch route against the library route (homog.multiscale_table)."""
+import textwrap
+
+import h5py
+import numpy as np
+import pytest
+
+from studies.runner import make_executor, plan, run
+from studies.scene import SceneError, load_scene
+
+# two bands of 64^2 (spectrum_bands: q_hi / q_lo = 64 / (8 x 4) = 2 per band) over q = 2e3 .. 8e3 1/m, 6 rows each;
+# a Stribeck curve on the multiscale table
+SCENE = """
+name = "{name}"
+seed = 4
+
+[psd]
+q0 = 2e3
+qr = 4e3
+q1 = 8e3
+hurst = 0.8
+hrms = 1e-6
+
+[material]
+E_r = 6.67e6
+
+[factors]
+sources = ["multiscale"]
+loads = {loads}
+realizations = 1
+
+[factors.multiscale]
+cell = 64
+rows = 6
+
+[stribeck]
+factors = "multiscale"
+radius = 2.5e-3
+load = 100.0
+eta = 0.1
+tau1 = 1e6
+speeds = {{ min = 0.1, max = 1.0, n = 2 }}
+nodes = 101
+"""
+LOADS = "{ min = 1e-2, max = 4e-2, n = 3 }"
+
+
+def scene(tmp_path, name="ms", loads=LOADS):
+    p = tmp_path / f"{name}.toml"
+    p.write_text(textwrap.dedent(SCENE.format(name=name, loads=loads)))
+    return load_scene(p)
+
+
+def test_multiscale_scene_plans_one_task_per_band_and_matches_the_library(tmp_path):
+    from homog import SelfAffinePSD, multiscale_table
+
+    s = scene(tmp_path)
+    p = plan(s, tmp_path / "out")
+    bands = [t for t in p.tasks if t.kind == "multiscale"]
+    assert [t.id for t in bands] == ["multiscale/base/r0/band0", "multiscale/base/r0/band1"]
+    # the coarser band reads the finer one's file (by id) and carries its content key
+    assert "needs" not in bands[0].payload
+    assert bands[1].payload["needs"] == [bands[0].id] and bands[1].payload["finer"] == bands[0].key
+    stribeck = next(t for t in p.tasks if t.kind == "stribeck")
+    assert stribeck.payload["needs"] == [bands[1].id]
+    with make_executor("serial") as ex:
+        store = run(s, tmp_path / "out", executor=ex, log=lambda m: None)
+    psd = SelfAffinePSD(q0=2e3, qr=4e3, q1=8e3, hurst=0.8, hrms=1e-6)
+    pressures = np.geomspace(1e-2, 4e-2, 3) * 6.67e6 * psd.rms_slope
+    # the batch route computes what the library call computes, bit for bit (same bands, seeds, rows and cutoff)
+    ref = multiscale_table(psd, E_r=6.67e6, pressures=pressures, cell=64, seed=4, band_n=6)
+    with h5py.File(store, "r") as f:
+        g = f["base/multiscale"]
+        for k in ("mean_gap", "phi_p_xx", "phi_p_yy", "phi_s", "phi_f", "phi_fs", "phi_fp", "area_fraction"):
+            col = ref.mean_gap if k == "mean_gap" else ref.columns[k]
+            assert np.array_equal(g[k][()], col), k
+        assert len(eval(g.attrs["bands"].replace("null", "None"))) == 2
+        mu = f["base/stribeck/mu"][()]
+    assert mu.shape == (2,) and np.all(np.isfinite(mu)) and np.all(mu > 0)
+
+
+def test_changed_loads_recompute_only_the_coarsest_band(tmp_path):
+    out = tmp_path / "out"
+    with make_executor("serial") as ex:
+        run(scene(tmp_path, name="a"), out, executor=ex, log=lambda m: None)
+        first = {t.id: t.path for t in plan(scene(tmp_path, name="a"), out).tasks if t.kind == "multiscale"}
+        mtime = first["multiscale/base/r0/band0"].stat().st_mtime_ns
+        # another scene of the same output folder with other loads: the finest band (whose rows span its own load
+        # path, not the scene's loads) is the same content and is reused from scene "a"; the coarsest is new
+        b = scene(tmp_path, name="b", loads="{ min = 1.5e-2, max = 3e-2, n = 2 }")
+        pb = plan(b, out)
+        tb = {t.id: t for t in pb.tasks if t.kind == "multiscale"}
+        assert tb["multiscale/base/r0/band0"].done and tb["multiscale/base/r0/band0"].path.parent.name == "a"
+        assert not tb["multiscale/base/r0/band1"].done
+        logs = []
+        run(b, out, executor=ex, log=logs.append)
+    assert first["multiscale/base/r0/band0"].stat().st_mtime_ns == mtime  # not rewritten
+    assert sum(m.startswith("done multiscale/") for m in logs) == 1
+
+
+def test_multiscale_options_are_validated(tmp_path):
+    text = SCENE.format(name="bad", loads=LOADS).replace("rows = 6", "rows = 2")
+    (tmp_path / "bad.toml").write_text(textwrap.dedent(text))
+    with pytest.raises(SceneError, match="rows"):
+        load_scene(tmp_path / "bad.toml")
+    text = SCENE.format(name="bad", loads=LOADS).replace("realizations = 1", 'realizations = "auto"')
+    (tmp_path / "bad.toml").write_text(textwrap.dedent(text))
+    with pytest.raises(SceneError, match="auto"):
+        load_scene(tmp_path / "bad.toml")
