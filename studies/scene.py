@@ -323,21 +323,31 @@ def _factors(where, f, default_sources) -> FactorsSpec:
 
 
 def _multiscale(where, m) -> dict:
-    """[factors.multiscale]: cell (a band's grid, 32 .. 1024 points per side), rows (loads per band, 4 .. 200) and
-    pockets ('patch', 'closed', 'open'; homog.multiscale_flow.composite_cell_factors)."""
+    """[factors.multiscale]: cell (a band's grid, 64 .. 1024 points per side), rows (loads per band, 4 .. 200),
+    pockets ('patch', 'closed', 'open'; homog.multiscale_flow.composite_cell_factors) and band_check (true: one
+    more chain of bands half as wide, whose change estimates the closure's bias; studies.sources)."""
     w = f"{where}.multiscale"
     if not isinstance(m, dict):
         _err(w, f"{m!r}; allowed: a table with cell, rows, pockets")
-    _check_keys(w, m, ("cell", "rows", "pockets"))
+    _check_keys(w, m, ("cell", "rows", "pockets", "band_check"))
     out = {}
     if "cell" in m:
-        out["cell"] = int(_num(w, "cell", m["cell"], lo=32, hi=1024, integer=True))
+        # the band ratio cell / (8 points per wavelength x 4 wavelengths) must exceed 1.5 (spectrum_bands)
+        out["cell"] = int(_num(w, "cell", m["cell"], lo=64, hi=1024, integer=True))
     if "rows" in m:
         out["rows"] = int(_num(w, "rows", m["rows"], lo=4, hi=200, integer=True))
     if "pockets" in m:
         if m["pockets"] not in ("patch", "closed", "open"):
             _err(w, f"pockets = {m['pockets']!r}; allowed: 'patch', 'closed', 'open'")
         out["pockets"] = m["pockets"]
+    if "band_check" in m:
+        if not isinstance(m["band_check"], bool):
+            _err(w, f"band_check = {m['band_check']!r}; allowed: true, false")
+        # the check's bands are on cell / 2 points, whose band ratio (cell / 2) / 32 must exceed 1.5
+        if m["band_check"] and out.get("cell", 256) < 128:
+            _err(w, f"band_check = true needs cell >= 128 (the check's bands are on cell / 2 = "
+                    f"{out.get('cell', 256) // 2} points, a band ratio of at most 1); allowed: cell 128 .. 1024")
+        out["band_check"] = m["band_check"]
     return out
 
 

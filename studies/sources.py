@@ -377,8 +377,11 @@ class AnalyticSource:
 
 # the multiscale band tasks' options ([factors.multiscale]) and their defaults: each band on a ``cell``^2 grid
 # (homog.multiscale.spectrum_bands: 8 points per shortest wavelength, 4 longest wavelengths per cell), ``rows``
-# loads per band, the pocket rule at every band boundary (homog.multiscale_spectrum)
-MULTISCALE_DEFAULTS = dict(cell=256, rows=20, pockets="patch")
+# loads per band, the pocket rule at every band boundary (homog.multiscale_spectrum), and ``band_check``: one more
+# chain of narrower bands (cell / 2: half the band ratio, so more boundaries), whose change estimates the closure's
+# bias (MultiscaleSource)
+MULTISCALE_DEFAULTS = dict(cell=256, rows=20, pockets="patch", band_check=False)
+BAND_CHECK = "band_check"  # the realization part of the band check chain's task ids
 
 
 @dataclass(frozen=True)
@@ -436,21 +439,28 @@ class MultiscaleSource:
         vp.notes.append(f"{v}: multiscale -> {len(bands)} bands of {o['cell']}^2 from q = {bands[-1]['q_lo']:.3g} "
                         f"to {bands[0]['q_hi']:.3g} 1/m, {o['rows']} rows each, finest first")
         cost = SECONDS_PER_LOAD_256 * (o["cell"] / 256) ** 2 * o["rows"]
-        tasks = []
-        for r in range(f.realizations):
-            finer = None
+        def chain(part, seed, bands, cost):
+            out, finer = [], None
             for k, b in enumerate(bands):
                 last = k == len(bands) - 1
                 spec = dict(q_lo=float(b["q_lo"]), q_hi=float(b["q_hi"]), shape=[int(n) for n in b["shape"]],
                             size=[float(x) for x in b["size"]], index=k)
                 payload = dict(kind="multiscale_band", psd=vp.psd.parameters(), q1=vp.q1, E_r=scene.E_r, spec=spec,
-                               seed=scene.seed + r, gap_cutoff=f.gap_cutoff * psd.hrms, band_n=o["rows"],
-                               pockets=o["pockets"],
-                               case=f.case if last else "A", pressures=pressures if last else None)
+                               seed=seed, gap_cutoff=f.gap_cutoff * psd.hrms, band_n=o["rows"],
+                               pockets=o["pockets"], case=f.case if last else "A",
+                               pressures=pressures if last else None)
                 if finer is not None:  # the finer band's file, by id (the runner's needs) and content (the key)
                     payload.update(needs=[finer.id], finer=finer.key)
-                finer = vp.task(id=f"multiscale/{v}/r{r}/band{k}", kind=self.name, payload=payload, cost=cost)
-                tasks.append(finer)
+                finer = vp.task(id=f"multiscale/{v}/{part}/band{k}", kind=self.name, payload=payload, cost=cost)
+                out.append(finer)
+            return out
+
+        tasks = [t for r in range(f.realizations) for t in chain(f"r{r}", scene.seed + r, bands, cost)]
+        if o["band_check"]:
+            narrow = spectrum_bands(psd, cell=o["cell"] // 2)
+            vp.notes.append(f"{v}: band check -> one chain of {len(narrow)} bands of {o['cell'] // 2}^2 (half the "
+                            "band ratio): the closure's bias as an error estimate")
+            tasks += chain(BAND_CHECK, scene.seed, narrow, cost / 4)
         return tasks
 
     def plan_map(self, vp):
@@ -459,9 +469,14 @@ class MultiscaleSource:
 
     @staticmethod
     def _coarsest(tasks, variant):
+        """The coarsest band's task of every chain of ``variant`` (the band check's included)."""
         mine = [t for t in tasks if t.kind == "multiscale" and t.variant == variant]
-        top = max((t.payload["spec"]["index"] for t in mine), default=None)
-        return [t for t in mine if t.payload["spec"]["index"] == top]
+        top = {}
+        for t in mine:
+            part = t.id.rsplit("/", 2)[-2]
+            if part not in top or t.payload["spec"]["index"] > top[part].payload["spec"]["index"]:
+                top[part] = t
+        return list(top.values())
 
     def macro_inputs(self, vp, tasks, label, shared=False):
         needs = self._coarsest(tasks, vp.variant)
@@ -488,27 +503,56 @@ class MultiscaleSource:
         return _BandFile(bt)
 
     @staticmethod
-    def _variant_table(paths):
+    def _variant_table(paths, check=None):
+        """The realizations' coarsest tables combined (mean, standard error); with ``check`` (the band check
+        chain's coarsest file) its change as the closure's error estimate (``discretisation``, below)."""
         tables = sorted((read_band(p).table for p in paths), key=lambda t: t.params["seed"])
-        return combine_realizations(tables, params=dict(tables[0].params, source="multiscale",
-                                                        realizations=len(tables),
-                                                        seeds=[t.params["seed"] for t in tables]))
+        tab = combine_realizations(tables, params=dict(tables[0].params, source="multiscale",
+                                                       realizations=len(tables),
+                                                       seeds=[t.params["seed"] for t in tables]))
+        if check is None:
+            return tab
+        c = read_band(check).table
+        if not np.array_equal(np.asarray(c.columns["p_cont"]), np.asarray(tab.columns["p_cont"])):
+            raise ValueError("the band check's rows are not the table's loads; allowed: the same [factors] loads")
+        # the bias of the closure adds up over the band boundaries (docs/multiscale.md: the second boundary adds
+        # about the first one's +3 % in A/A0), so with n and m > n boundaries the table's own bias is about
+        # n / (m - n) x its change to the check (which also holds the check's sampling noise: it errs large)
+        n, m = tables[0].params["band"]["index"], c.params["band"]["index"]
+        scale = n / (m - n)
+        est = {k: scale * np.abs(np.asarray(tab.columns[k], float) - np.asarray(c.columns[k], float))
+               for k in tab.columns}
+        est["mean_gap"] = scale * np.abs(tab.mean_gap - c.mean_gap)
+        return FactorTable(mean_gap=tab.mean_gap, hrms=tab.hrms, columns=tab.columns, errors=tab.errors, D=tab.D,
+                           case=tab.case, params=dict(tab.params, band_check=dict(boundaries=n, check_boundaries=m,
+                                                                                  scale=scale)),
+                           discretisation=est)
+
+    def _split(self, items, part_of):
+        main = [x for x in items if part_of(x) != BAND_CHECK]
+        check = [x for x in items if part_of(x) == BAND_CHECK]
+        return main, (check[0] if check else None)
 
     def macro_source(self, payload, psd, needs):
         # the realizations in the order of their seeds: the combined table is the same bit for bit
-        return self._variant_table(list(needs.values()))
+        main, check = self._split(list(needs.items()), lambda kv: kv[0].rsplit("/", 2)[-2])
+        return self._variant_table([p for _, p in main], None if check is None else check[1])
 
     def merge(self, tasks, group, scene):
         if not tasks:
             return
-        top = sorted(self._coarsest(tasks, tasks[0].variant), key=lambda t: t.id)
-        tab = self._variant_table([t.path for t in top])
+        main, check = self._split(sorted(self._coarsest(tasks, tasks[0].variant), key=lambda t: t.id),
+                                  lambda t: t.id.rsplit("/", 2)[-2])
+        top = main
+        tab = self._variant_table([t.path for t in main], None if check is None else check.path)
         gn = group.create_group(self.name)
         tab.to_hdf5(gn)
         gn.attrs["sampling_error"] = tab.sampling_error()
         first = sorted([t for t in tasks if t.id.split("/")[2] == top[0].id.split("/")[2]],
                        key=lambda t: t.payload["spec"]["index"])
         gn.attrs["bands"] = json.dumps([dict(t.payload["spec"], task=t.path.name) for t in first])
+        if check is not None:
+            gn.attrs["band_check"] = json.dumps(tab.params["band_check"])
 
 
 SOURCES: dict = {s.name: s for s in (NumericalSource(), AnalyticSource(), MultiscaleSource())}

@@ -108,3 +108,32 @@ def test_multiscale_options_are_validated(tmp_path):
     (tmp_path / "bad.toml").write_text(textwrap.dedent(text))
     with pytest.raises(SceneError, match="auto"):
         load_scene(tmp_path / "bad.toml")
+
+
+def test_band_check_gives_the_closure_an_error_estimate(tmp_path):
+    # main chain: 2 bands of 128^2 (ratio 4) over 2e3 .. 3.2e4 1/m, one boundary; the check: 4 bands of 64^2
+    # (ratio 2), three boundaries, so the estimate is 1 / (3 - 1) x the change
+    text = (SCENE.format(name="chk", loads=LOADS).replace("q1 = 8e3", "q1 = 3.2e4")
+            .replace("cell = 64", "cell = 128\nband_check = true"))
+    (tmp_path / "chk.toml").write_text(textwrap.dedent(text))
+    s = load_scene(tmp_path / "chk.toml")
+    p = plan(s, tmp_path / "out")
+    ids = [t.id for t in p.tasks if t.kind == "multiscale"]
+    assert ids == ["multiscale/base/r0/band0", "multiscale/base/r0/band1"] + [
+        f"multiscale/base/band_check/band{k}" for k in range(4)]
+    stribeck = next(t for t in p.tasks if t.kind == "stribeck")
+    assert sorted(stribeck.payload["needs"]) == ["multiscale/base/band_check/band3", "multiscale/base/r0/band1"]
+    with make_executor("serial") as ex:
+        store = run(s, tmp_path / "out", executor=ex, log=lambda m: None)
+    from studies.sources import read_band
+
+    main = read_band(next(t for t in p.tasks if t.id == "multiscale/base/r0/band1").path).table
+    check = read_band(next(t for t in p.tasks if t.id == "multiscale/base/band_check/band3").path).table
+    with h5py.File(store, "r") as f:
+        g = f["base/multiscale"]
+        for k in ("phi_p_xx", "area_fraction", "mean_gap"):
+            a = main.mean_gap if k == "mean_gap" else main.columns[k]
+            b = check.mean_gap if k == "mean_gap" else check.columns[k]
+            # the estimate is the change scaled by the boundaries, n / (m - n) = 1 / 2 (studies.sources)
+            assert np.allclose(g[k + "_disc"][()], 0.5 * np.abs(a - b), rtol=1e-12, atol=0), k
+        assert '"check_boundaries": 3' in g.attrs["band_check"]
