@@ -137,3 +137,24 @@ def test_band_check_gives_the_closure_an_error_estimate(tmp_path):
             # the estimate is the change scaled by the boundaries, n / (m - n) = 1 / 2 (studies.sources)
             assert np.allclose(g[k + "_disc"][()], 0.5 * np.abs(a - b), rtol=1e-12, atol=0), k
         assert '"check_boundaries": 3' in g.attrs["band_check"]
+
+
+def test_band_chains_across_shards_and_a_process_pool_give_the_serial_store(tmp_path):
+    from tests.test_batch import assert_same_store
+
+    s = scene(tmp_path)
+    with make_executor("serial") as ex:
+        ref = run(s, tmp_path / "serial", executor=ex, log=lambda m: None)
+    with make_executor("local", workers=2) as ex:
+        pool = run(s, tmp_path / "pool", executor=ex, log=lambda m: None)
+    assert_same_store(ref, pool)
+    # SLURM-style shards over the tasks band0, band1, stribeck (shard 0: band0 and the curve; shard 1: band1): a task
+    # whose input another shard has not written yet waits, and re-running its shard once it exists goes on
+    out, logs = tmp_path / "shards", []
+    with make_executor("serial") as ex:
+        assert run(s, out, executor=ex, shard=(1, 2), log=logs.append) is None
+        assert any("waits for ['multiscale/base/r0/band0']" in m for m in logs)
+        assert run(s, out, executor=ex, shard=(0, 2), log=lambda m: None) is None  # band0; the curve waits
+        assert run(s, out, executor=ex, shard=(1, 2), log=lambda m: None) is None  # band1
+        store = run(s, out, executor=ex, shard=(0, 2), log=lambda m: None)  # the curve, then the merge
+    assert_same_store(ref, store)
