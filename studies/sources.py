@@ -548,7 +548,7 @@ class MultiscaleSource:
         gn = group.create_group(self.name)
         tab.to_hdf5(gn)
         gn.attrs["sampling_error"] = tab.sampling_error()
-        first = sorted([t for t in tasks if t.id.split("/")[2] == top[0].id.split("/")[2]],
+        first = sorted([t for t in tasks if t.id.rsplit("/", 2)[-2] == top[0].id.rsplit("/", 2)[-2]],
                        key=lambda t: t.payload["spec"]["index"])
         gn.attrs["bands"] = json.dumps([dict(t.payload["spec"], task=t.path.name) for t in first])
         if check is not None:
