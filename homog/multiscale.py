@@ -393,9 +393,10 @@ class InterfaceContactSolver:
         self._bwd()
         return self._y.copy()
 
-    def _rigid_start(self, P):
-        """The gap c - h with the constant c such that <p_f(c - h)> = P (no elastic deformation)."""
-        h = self.h
+    def _rigid_start(self, P, h=None):
+        """The gap c - h with the constant c such that <p_f(c - h)> = P (no elastic deformation); ``h`` (m): the
+        profile to place instead of the surface's heights (:func:`_warm_sweep` gives the deformed one)."""
+        h = self.h if h is None else h
         f = lambda c: float(np.mean(self.law.pressure_at(c - h, derivative=False))) - P  # noqa: E731
         g0, g1 = self.law.gap_range
         lo, hi = g0 + h.max() - 10 * (g1 - g0), g1 + h.max() + 10 * (g1 - g0)
@@ -694,10 +695,13 @@ def _warm_sweep(solver, xs):
     for i in np.argsort(xs):
         init = None
         if prev is not None:
-            # the previous deformation scaled with the load, the mean gap from the rigid start of the new load
+            # the previous deformation scaled with the load, placed (its constant) so that the law's pressure
+            # averages to the new load on the deformed profile.  Placing the undeformed profile's rigid start
+            # instead and adding the deformation's variation lifted every gap out of the law's range at high load
+            # (the reference spectrum's band 1, seed 12, at 1.2e6 Pa: gaps 1.2e-8 .. 3.1e-8 m against a law that
+            # ends at 2.7e-9 m), where the law has no stiffness and the first CG lost positive curvature
             w = prev.displacement * (xs[i] / prevP)
-            rigid = solver._rigid_start(xs[i])
-            init = rigid + w - w.mean()
+            init = solver._rigid_start(xs[i], h=solver.h - w)
         prev = solver.solve(pressure=xs[i], initial=init)
         prevP = xs[i]
         out[i] = prev

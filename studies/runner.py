@@ -372,10 +372,18 @@ class _Serial:
     """In-process executor (no pickling; used for debugging and the kill/resume test)."""
 
     class _Done:
+        # a failed task raises from result(), as a pool's future does: the runner records it and goes on with the
+        # other tasks (raised from submit, one failure ended the whole serial run and lost the tasks after it)
         def __init__(self, fn, args):
-            self._v = fn(*args)
+            self._v, self._e = None, None
+            try:
+                self._v = fn(*args)
+            except Exception as e:  # noqa: BLE001 -- handed to the caller by result()
+                self._e = e
 
         def result(self):
+            if self._e is not None:
+                raise self._e
             return self._v
 
     def submit(self, fn, *args):
