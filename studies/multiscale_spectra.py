@@ -153,9 +153,11 @@ def compare(scene, variant, table) -> dict:
                         gap_cutoff=scene.factors.gap_cutoff * psd.hrms)
     pc = PerssonContact(psd=psd, E_r=scene.E_r)
     p = np.asarray(table.columns["p_cont"], float)
+    # the contact area without the rim on both sides (the table's area_fraction adds the rim below its gap cutoff,
+    # 1.7-1.8 x the contact at 1e-3 h_rms on the reference spectrum, docs/multiscale.md; Persson's is the contact)
     return dict(psd=psd, num=table, ana=ana, load=p / (scene.E_r * psd.rms_slope),
                 u_num=table.mean_gap / psd.hrms, u_ana=pc.mean_separation(p) / psd.hrms,
-                area_num=np.asarray(table.columns["area_fraction"], float), area_ana=pc.area_fraction(p))
+                area_num=np.asarray(table.columns["contact_area"], float), area_ana=pc.area_fraction(p))
 
 
 def run(out_dir, *, scenes=SCENES, cell=None, realizations=None, speeds=None, executor=None, log=print,
@@ -230,7 +232,7 @@ def table_markdown(results) -> str:
         t, a = r["num"], r["ana"]
         lines += [f"## {sn} / {v}: {len(r['bands'])} bands, q = {r['bands'][-1]['q_lo']:.3g} .. "
                   f"{r['bands'][0]['q_hi']:.3g} 1/m, {t.params.get('realizations', 1)} realization(s)", "",
-                  "| p/(E_r slope) | u/h_rms num | u ratio | A/A0 num | A ratio | " +
+                  "| p/(E_r slope) | u/h_rms num | u ratio | contact A/A0 num | A ratio | " +
                   " | ".join(f"{c} num | {c} ana" for c in COLUMNS) + " |",
                   "|" + "---|" * (5 + 2 * len(COLUMNS))]
         for i in range(t.mean_gap.size):

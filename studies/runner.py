@@ -81,7 +81,11 @@ class Task:
 
     @property
     def key(self) -> str:
-        return hashlib.sha256(json.dumps(self.payload, sort_keys=True, default=str).encode()).hexdigest()[:12]
+        """The content hash of the payload.  A payload that names what it reads by content (``finer``: the key of
+        the multiscale band it continues) is hashed without the ids of those tasks (``needs``, where the runner
+        finds their files), so variants that share a spectrum share the whole band chain."""
+        pay = {k: v for k, v in self.payload.items() if k != "needs"} if "finer" in self.payload else self.payload
+        return hashlib.sha256(json.dumps(pay, sort_keys=True, default=str).encode()).hexdigest()[:12]
 
 
 @dataclass
@@ -103,11 +107,12 @@ class Plan:
         for t in self.tasks:
             by.setdefault(t.kind, []).append(t)
         for kind, ts in by.items():
-            todo = [t for t in ts if not t.done]
+            todo = list({t.path: t for t in ts if not t.done}.values())  # tasks sharing a file run once
             lines.append(f"  {kind:10s} {len(ts):4d} tasks, {len(ts) - len(todo):4d} reused, {len(todo):4d} to run, "
                          f"~{sum(t.cost for t in todo):.0f} s")
-        total = sum(t.cost for t in self.pending)
-        lines.append(f"  total: {len(self.pending)} tasks to run, estimated {total:.0f} s of one core")
+        pending = list({t.path: t for t in self.pending}.values())
+        lines.append(f"  total: {len(pending)} tasks to run, estimated {sum(t.cost for t in pending):.0f} s of one "
+                     "core")
         return "\n".join(lines)
 
 
@@ -221,11 +226,21 @@ def _task_path(tdir, t) -> Path:
 
 def _finish(scene, out, tdir, tasks, notes, unsettled=()) -> Plan:
     """File names from the tasks' content hashes; a task whose file exists is done (reused)."""
+    first, shared = {}, 0
     for t in tasks:
         t.path = _task_path(tdir, t)
+        if t.kind in SOURCES:
+            # factor tasks of the same content (variants that share a spectrum, or a multiscale band they share)
+            # are one file: the first of them computes it, the others read it
+            prim = first.setdefault((t.kind, t.key), t)
+            if prim is not t:
+                t.path = prim.path
+                shared += 1
         t.done = t.path.exists()
         if t.done and t.path.parent != tdir:
             notes.append(f"{t.id}: the same table exists in scene {t.path.parent.name!r} -> reused")
+    if shared:
+        notes.append(f"{shared} factor task(s) have the same content as another of this scene -> computed once")
     return Plan(scene=scene, out=Path(out), tasks=tasks, notes=notes, unsettled=list(unsettled))
 
 
@@ -448,8 +463,10 @@ def run(scene: Scene, out, *, executor=None, shard=None, log=print, progress=Non
     failed = []
 
     def run_stage(ex, bar, stage):
-        futs = []
+        futs, paths = [], set()
         for t in stage:
+            if t.path in paths:  # the same content as a task already submitted (_finish): one file, computed once
+                continue
             needs = None
             if "needs" in t.payload or "after" in t.payload:
                 deps = {d: next(x for x in p.tasks if x.id == d)
@@ -459,6 +476,7 @@ def run(scene: Scene, out, *, executor=None, shard=None, log=print, progress=Non
                     continue
                 needs = {d: str(x.path) for d, x in deps.items()}
             t.path.parent.mkdir(parents=True, exist_ok=True)
+            paths.add(t.path)
             futs.append((t, ex.submit(execute, t.payload, str(t.path), needs)))
         for t, fu in futs:
             try:

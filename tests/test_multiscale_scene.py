@@ -158,3 +158,23 @@ def test_band_chains_across_shards_and_a_process_pool_give_the_serial_store(tmp_
         assert run(s, out, executor=ex, shard=(1, 2), log=lambda m: None) is None  # band1
         store = run(s, out, executor=ex, shard=(0, 2), log=lambda m: None)  # the curve, then the merge
     assert_same_store(ref, store)
+
+
+def test_variants_sharing_a_spectrum_compute_one_band_chain(tmp_path):
+    # two variants of the same spectrum (the experiment's three loads are such variants): their band tasks have the
+    # same content (the coarser band's key names the finer band by its key, not by its variant's task id), so the
+    # chain is computed once and both variants read it
+    text = SCENE.format(name="twins", loads=LOADS).replace("[material]", '[variants]\na = {}\nb = {}\n\n[material]')
+    (tmp_path / "twins.toml").write_text(textwrap.dedent(text))
+    s = load_scene(tmp_path / "twins.toml")
+    p = plan(s, tmp_path / "out")
+    bands = {t.id: t for t in p.tasks if t.kind == "multiscale"}
+    for k in (0, 1):
+        assert bands[f"multiscale/a/r0/band{k}"].path == bands[f"multiscale/b/r0/band{k}"].path
+    logs = []
+    with make_executor("serial") as ex:
+        store = run(s, tmp_path / "out", executor=ex, log=logs.append)
+    assert sum(m.startswith("done multiscale/") for m in logs) == 2
+    with h5py.File(store, "r") as f:
+        assert np.array_equal(f["a/multiscale/phi_p_xx"][()], f["b/multiscale/phi_p_xx"][()])
+        assert f["a/stribeck/mu"].shape == f["b/stribeck/mu"].shape == (2,)
