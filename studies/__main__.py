@@ -10,7 +10,10 @@
    Fig. 1 with its own parameters, adaptive meshes to 1e-3 in mu) through the batch runner (local process
    pool, 2 workers);
 6. the experiment of Secs. 3-6 on the theory side, the paper's Figs. 18-23 (O-ring cord, three loads up to
-   155.5 N, cut-offs, anisotropy; analytic factors, case B).
+   155.5 N, cut-offs, anisotropy; analytic factors, case B);
+7. numerical factors of Fig. 1's spectrum whole (q0 = 2e3 .. q1 = 7e7 1/m, gamma = 1), band by band
+   (``studies.multiscale_spectra``, scene ``multiscale_fig1`` on 128^2 band cells, one realization and the band
+   check), beside Persson's, and its Stribeck curves on both sources from 1e-6 to 10 m/s.
 Finished tasks are reused when the job is run again.
 """
 from __future__ import annotations
@@ -22,7 +25,7 @@ import numpy as np
 
 from homog import runtime
 
-from . import anisotropy_factors, experiment_figs, persson_factors, reference_surfaces
+from . import anisotropy_factors, experiment_figs, multiscale_spectra, persson_factors, reference_surfaces
 
 
 def main(argv=None):
@@ -31,6 +34,8 @@ def main(argv=None):
     ap.add_argument("--out", default="results", help="output folder (default: results)")
     ap.add_argument("--n", type=int, default=1024, help="surface grid points per side (default 1024)")
     ap.add_argument("--factor-grid", type=int, default=192, help="grid of the factor cell problems (default 192)")
+    ap.add_argument("--multiscale-cell", type=int, default=128,
+                    help="band grid of the whole-spectrum tables (default 128; the scenes' own is 256)")
     args = ap.parse_args(argv)
     runtime.configure(retain_freed_memory=True, blas_threads=1)  # the program's choice (homog.runtime)
     t0 = time.perf_counter()
@@ -84,6 +89,15 @@ def main(argv=None):
     experiment_figs.run(args.out, log=lambda *a: None)
     print(f"experiment (Secs. 3-6), Figs. 18-23 -> {args.out}/experiment_figs.h5, fig18..fig23 "
           f"({time.perf_counter() - t5:.1f} s)")
+    t6 = time.perf_counter()
+    with make_executor("local", workers=2) as ex:
+        mstore = multiscale_spectra.run(args.out, scenes=("fig1",), cell=args.multiscale_cell, realizations=1,
+                                        executor=ex, log=lambda *a: None)
+    print(f"Fig. 1's spectrum whole (4.5 decades, gamma = 1), band by band on {args.multiscale_cell}^2 cells, one "
+          f"realization and the band check -> {mstore}, {args.out}/multiscale_fig1.png "
+          f"({time.perf_counter() - t6:.1f} s)")
+    for line in multiscale_spectra.summary(mstore):
+        print("  " + line)
     print(f"done in {time.perf_counter() - t0:.1f} s")
 
 

@@ -211,6 +211,32 @@ def run(out_dir, *, scenes=SCENES, cell=None, realizations=None, speeds=None, ex
     return path
 
 
+def summary(path) -> list:
+    """One line per scene and variant of a ``multiscale_spectra.h5``: the table's range and, near u = h_rms, the
+    numerical factors against Persson's; each curve's ends and where it sealed."""
+    out = []
+    with h5py.File(path, "r") as f:
+        for sn in f:
+            for v in f[sn]:
+                g = f[sn][v]
+                num, ana = FactorTable.from_hdf5(g["multiscale"]), FactorTable.from_hdf5(g["analytic"])
+                u = g["compare/u_num"][()]
+                i = int(np.argmin(np.abs(u - 1.0)))
+                a_n, a_a = g["compare/area_num"][()], g["compare/area_ana"][()]
+                out.append(f"{sn}/{v}: at u/h_rms = {u[i]:.2f} (p = {g['compare/load'][i]:.3g} E_r slope): phi_p "
+                           f"{num.columns['phi_p_xx'][i]:.3f} +- {num.total_error('phi_p_xx')[i]:.2g} (Persson "
+                           f"{ana.columns['phi_p_xx'][i]:.3f}), phi_s {num.columns['phi_s'][i]:.3f} (Persson "
+                           f"{ana.columns['phi_s'][i]:.3f}), contact A/A0 {a_n[i]:.4f} (Persson {a_a[i]:.4f})")
+                for src in g["stribeck"]:
+                    c = g["stribeck"][src]
+                    sealed = json.loads(c.attrs["sealed"])
+                    mu = c["mu"][()]
+                    out.append(f"  Stribeck on {src}: mu {mu[0]:.3f} at {c['speed'][0]:.3g} m/s .. {mu[-1]:.3f} at "
+                               f"{c['speed'][-1]:.3g} m/s, minimum {mu.min():.3f}"
+                               + ("" if sealed is None else f"; sealed below {sealed['speed']:.3g} m/s"))
+    return out
+
+
 class _nullcontext:
     def __init__(self, x):
         self.x = x
