@@ -222,8 +222,12 @@ class InterfaceLaw:
 
     @classmethod
     def from_results(cls, results, **kw) -> "InterfaceLaw":
-        """From solved load steps (anything with ``mean_pressure``, ``mean_gap``, ``area_fraction``)."""
-        rs = [r for r in results if 0.0 < r.area_fraction < 1.0]
+        """From solved load steps (anything with ``mean_pressure``, ``mean_gap``, ``area_fraction``): the rows in
+        partial contact with a positive mean gap.  A coarser band's step against a finer law can reach a mean gap
+        <= 0 at the top of its path, where the finer band is in complete contact over most of the cell and the law's
+        stiff-spring continuation below its table carries the load (measured: the reference spectrum's band 3,
+        seed 11, at the finer law's largest pressures); such a row cannot be tabulated, and the law ends below it."""
+        rs = [r for r in results if 0.0 < r.area_fraction < 1.0 and r.mean_gap > 0.0]
         return cls(mean_gap=np.array([r.mean_gap for r in rs]), pressure=np.array([r.mean_pressure for r in rs]),
                    area_fraction=np.array([r.area_fraction for r in rs]), **kw)
 

@@ -87,24 +87,39 @@ def _curve_file(out, scene, variant, source, kw):
     return Path(out) / "multiscale_curves" / f"{scene.name}__{variant}__{source}-{key}.h5"
 
 
-def stribeck_until_sealed(speeds, *, tol, factors, log=print, **kw):
+def stribeck_until_sealed(speeds, *, tol, factors, log=print, nodes=201, tries=3, **kw):
     """:func:`meanfield.adaptive_stribeck` over ``speeds``, or where it meets a sealed transition over the speeds
     above it: returns (curve, sealed), ``sealed`` None or a dict (speed, gap_min, threshold, below: the speeds
-    left out).  Anything else that fails to converge is raised."""
+    left out).  The transition is located by one fixed-mesh sweep (``nodes``; it follows the film down in speed,
+    where a failed adaptive ladder only says that some level sealed), and the ladder is retried above it, at most
+    ``tries`` times; a SealedTransition it still meets is raised, as is anything else that fails to converge.
+    (Measured on the main job's gamma = 1 table at 192^2: the 201-node sweep seals at 5.1e-4 m/s and the ladder at
+    tol 1e-2 still seals at 3e-3 m/s above it, where its coarse levels' films cross the threshold: there this
+    raises.)"""
+    from meanfield.linecontact import LineContact
+
     sp = np.sort(np.asarray(speeds, float))
-    sealed = None
-    while sp.size:
+    sealed, located = None, False
+    for _ in range(tries):
         try:
             return adaptive_stribeck(sp, tol=tol, factors=factors, **kw), sealed
         except SealedTransition as e:
-            below = sp[sp <= e.speed]
-            sealed = dict(speed=float(e.speed), gap_min=float(e.gap_min), threshold=float(e.threshold),
-                          below=[float(v) for v in (below if sealed is None else np.r_[below, sealed["below"]])])
-            log(f"    sealed at {e.speed:.3g} m/s: film {e.gap_min:.3g} m at the table's percolation threshold "
-                f"{e.threshold:.3g} m; the curve continues above it")
-            sp = sp[sp > e.speed]
-    raise SealedTransition("every speed is at or below the sealed transition", residual=np.inf, iterations=0,
-                           speed=sealed["speed"], gap_min=sealed["gap_min"], threshold=sealed["threshold"])
+            err = e
+            if not located:  # where the film reaches the threshold, on one mesh followed down in speed
+                located = True
+                try:
+                    LineContact(nodes=nodes, factors=factors, **kw).stribeck(sp)
+                except SealedTransition as e2:
+                    err = e2
+            below = sp[sp <= err.speed]
+            sealed = dict(speed=float(err.speed), gap_min=float(err.gap_min), threshold=float(err.threshold),
+                          below=sorted(set((sealed or {}).get("below", [])) | {float(v) for v in below}))
+            log(f"    sealed at {err.speed:.3g} m/s: film {err.gap_min:.3g} m at the table's percolation threshold "
+                f"{err.threshold:.3g} m; the curve is retried above it")
+            sp = sp[sp > err.speed]
+            if not sp.size:
+                raise err
+    raise err
 
 
 def _curve(out, scene, variant, source, table, log):

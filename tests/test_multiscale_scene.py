@@ -178,3 +178,4 @@ def test_variants_sharing_a_spectrum_compute_one_band_chain(tmp_path):
     with h5py.File(store, "r") as f:
         assert np.array_equal(f["a/multiscale/phi_p_xx"][()], f["b/multiscale/phi_p_xx"][()])
         assert f["a/stribeck/mu"].shape == f["b/stribeck/mu"].shape == (2,)
+
