@@ -231,7 +231,15 @@ class InterfaceLaw:
 def band_psd(psd, *, q_lo):
     """The part ``q >= q_lo`` (1/m) of a :class:`~homog.SelfAffinePSD`, as a SelfAffinePSD: the same C(q) on
     [max(q_lo, q0), q1] and zero below (``psd.truncated`` keeps the roll-off and so refuses a cut above qr; here a
-    cut above qr leaves the pure power law, written with its roll-off moved to the cut and C0 rescaled)."""
+    cut above qr leaves the pure power law, written with its roll-off moved to the cut and C0 rescaled).
+
+    Anisotropic spectra (``tripp != 1``): the cut is on the spectrum's own radial variable, the argument of
+    ``C_iso`` -- ``|q|`` for ``anisotropy="angular"`` (C = C_iso(|q|) times an angular weight: the paper's
+    Tripp construction) and the ellipse radius ``sqrt(tripp qx^2 + qy^2 / tripp)`` for ``"elliptic"`` (C =
+    C_iso of it).  Both constructions keep their form when the radial band is narrowed, so the band is the same
+    construction with the same ``tripp`` on [q_lo, q1] and the rest is ``psd.truncated(q1=q_lo)``: band and rest
+    partition the wavevector plane, and their moments (m0, m2x, m2y of homog.psd) add up to the whole
+    spectrum's (tests/test_multiscale.py, to 1e-12)."""
     from .psd import SelfAffinePSD
 
     if not isinstance(psd, SelfAffinePSD):
@@ -239,11 +247,17 @@ def band_psd(psd, *, q_lo):
     q = V.real("q_lo", q_lo, lo=0.0, hi=psd.q1, lo_open=True, hi_open=True)
     if q < psd.qr:
         return psd.truncated(q0=q)
-    p = psd.parameters()
+    p = psd.parameters()  # tripp and anisotropy travel with the band
     qr = q * (1 + 1e-12)  # the plateau shrinks to nothing: q0 < qr is required
     p.update(q0=q, qr=qr, C0=psd.C0 * (qr / psd.qr) ** (-2 * (1 + psd.hurst)))
     p.pop("hrms", None)
     return SelfAffinePSD(**p)
+
+
+def _band_spectrum(psd, q_lo, q_hi):
+    """The radial band [q_lo, q_hi] of ``psd`` (:func:`band_psd` above q_lo, truncated at q_hi)."""
+    top = psd.truncated(q1=q_hi) if q_hi < psd.q1 else psd
+    return band_psd(top, q_lo=q_lo) if q_lo > psd.q0 else top
 
 
 def complete_contact_pressure(surface) -> float:
@@ -779,58 +793,85 @@ class SpectrumBandsResult:
     seconds: float
 
 
-def spectrum_bands(psd, *, cell=256, points_per_wavelength=8, wavelengths=4) -> list:
+MAX_BAND_POINTS = 2 ** 22  # default cap on a band's grid points (2048^2; a 256-cell band at tripp 10 has 327680)
+
+
+def spectrum_bands(psd, *, cell=256, points_per_wavelength=8, wavelengths=4, max_points=MAX_BAND_POINTS) -> list:
     """Band edges for :func:`multiband_psd_contact`, finest first: dicts with ``q_lo``, ``q_hi`` (1/m), ``shape``
-    and ``size`` (m).  Each band is resolved on a ``cell``^2 grid with ``points_per_wavelength`` points per its
-    shortest wavelength, its cell holding ``wavelengths`` of its longest (so q_hi / q_lo = cell /
-    (points_per_wavelength * wavelengths), 8 by default); the coarsest band ends at q0 and holds the roll-off."""
+    (nx, ny) and ``size`` (Lx, Ly) (m), and ``extent`` (kx, ky).  The bands cut the spectrum's radial variable
+    (:func:`band_psd`); the coarsest ends at q0 and holds the roll-off.
+
+    Isotropic spectra: each band on a ``cell``^2 grid with ``points_per_wavelength`` points per its shortest
+    wavelength and its cell holding ``wavelengths`` of its longest, so q_hi / q_lo = cell /
+    (points_per_wavelength * wavelengths) (8 by default).
+
+    Anisotropic spectra (``tripp != 1``), per axis: the band's largest |qx|, |qy| and smallest qx, qy carrying
+    power (``SelfAffinePSD._extent`` of the band: q_hi, q_hi, q_lo, q_lo for "angular"; q_hi / sqrt(tripp),
+    q_hi sqrt(tripp), q_lo / sqrt(tripp), q_lo sqrt(tripp) for "elliptic") set, along each axis, a cell of
+    ``wavelengths`` longest wavelengths times the single-cell route's extent rule (:func:`homog.cell.extent`:
+    ceil(max(1, tripp / 2)) along x, ceil(max(1, 1 / (2 tripp))) along y, measured in homog/cell.py: the
+    structures of the Tripp construction are ~tripp times longer along x), and ``points_per_wavelength`` points
+    per shortest wavelength along that axis.  Along each axis largest / smallest = q_hi / q_lo, so the band
+    ratio is the isotropic one and the grid is (kx cell, ky cell): a band costs kx * ky times the isotropic
+    band's points (2x at tripp 3 or 1/3, 4x at 8 or 1/8, 5x at 10 or 1/10), the number of bands is unchanged.
+    A band of more than ``max_points`` grid points raises ValueError with its numbers."""
+    from .cell import extent
     from .psd import SelfAffinePSD
 
     if not isinstance(psd, SelfAffinePSD):
         raise ValueError(f"psd must be a SelfAffinePSD, got {type(psd).__name__}")
-    if psd.tripp != 1.0:
-        raise ValueError(f"psd.tripp = {psd.tripp!r}: spectrum bands are implemented for isotropic roughness "
-                         "(tripp = 1) only")
     n = V.integer("cell", cell, lo=16)
     ppw = V.real("points_per_wavelength", points_per_wavelength, lo=4.0)
     m = V.real("wavelengths", wavelengths, lo=1.0)
+    cap = V.integer("max_points", max_points, lo=256)
     ratio = n / (ppw * m)
     if not ratio > 1.5:
         raise ValueError(f"cell = {n}, points_per_wavelength = {ppw:g}, wavelengths = {m:g} leave a band ratio "
                          f"q_hi / q_lo = {ratio:.3g}; allowed: > 1.5 (a larger cell or fewer points)")
+    kx, ky = extent(psd.tripp)
+    shape = (n * kx, n * ky)
+    if shape[0] * shape[1] > cap:
+        raise ValueError(f"tripp = {psd.tripp:g} needs cells of {kx} x {ky} times the isotropic band's, i.e. shape "
+                         f"{shape} = {shape[0] * shape[1]} points per band at cell = {n}; max_points = {cap} "
+                         f"(allowed: kx * ky * cell^2 <= max_points: a smaller cell, or a larger max_points)")
     out, q_hi = [], psd.q1
     while True:
         q_lo = q_hi / ratio
         if q_lo <= psd.q0 * (1 + 1e-9):
             q_lo = psd.q0
-        L = m * 2 * math.pi / q_lo
-        out.append(dict(q_lo=q_lo, q_hi=q_hi, shape=(n, n), size=(L, L)))
+        _, _, lx, ly = _band_spectrum(psd, q_lo, q_hi)._extent()
+        size = (m * kx * 2 * math.pi / lx, m * ky * 2 * math.pi / ly)
+        # points per shortest wavelength along each axis: ppw * (largest |q_i|) L_i / 2 pi = ppw m k_i q_hi / q_lo
+        # = k_i cell (largest / smallest = q_hi / q_lo along each axis for both constructions)
+        out.append(dict(q_lo=q_lo, q_hi=q_hi, shape=shape, size=size, extent=(kx, ky)))
         if q_lo == psd.q0:
             return out
         q_hi = q_lo
 
 
 def multiband_psd_contact(psd, *, E_r, pressures, cell=256, points_per_wavelength=8, wavelengths=4, seed=0,
-                          band_n=30, tol=None) -> SpectrumBandsResult:
+                          band_n=30, tol=None, max_points=MAX_BAND_POINTS) -> SpectrumBandsResult:
     """Band-by-band contact of a whole spectrum, each band on its own periodic cell (:func:`spectrum_bands`): the
     finest band drawn from ``band_psd`` on its cell and solved on a hard wall (``band_n`` loads) gives the first
     law; each coarser band, drawn on its own larger cell, is solved against the law below it over ``band_n``
     loads spanning that law's pressures and gives the next; the coarsest band is solved at ``pressures`` (Pa).
     Band k is drawn with seed ``1000 seed + k``, so no two bands share random phases for seeds below 1000.  One
     realization per band: the result carries the sampling of every band (no error bars: run several seeds for
-    them).  Isotropic spectra only."""
+    them).  Anisotropic spectra (``tripp != 1``): the bands cut the radial variable of the construction and each
+    band's cell is rectangular, ``extent`` times the isotropic one along each axis (:func:`spectrum_bands`;
+    ``max_points`` caps a band's grid)."""
     from .surface import generate_surface
 
     E_r = V.positive("E_r", E_r)
     xs = _pressures(pressures)
     seed = V.integer("seed", seed, lo=0)
-    bands = spectrum_bands(psd, cell=cell, points_per_wavelength=points_per_wavelength, wavelengths=wavelengths)
+    bands = spectrum_bands(psd, cell=cell, points_per_wavelength=points_per_wavelength, wavelengths=wavelengths,
+                           max_points=max_points)
     t0 = time.perf_counter()
     laws, info, res = [], [], None
     for k, b in enumerate(bands):
         t = time.perf_counter()
-        bp = band_psd(psd.truncated(q1=b["q_hi"]) if b["q_hi"] < psd.q1 else psd, q_lo=b["q_lo"]) \
-            if b["q_lo"] > psd.q0 else (psd.truncated(q1=b["q_hi"]) if b["q_hi"] < psd.q1 else psd)
+        bp = _band_spectrum(psd, b["q_lo"], b["q_hi"])
         s = generate_surface(bp, b["shape"], b["size"], seed=1000 * seed + k)  # distinct per band and per seed
         last = k == len(bands) - 1
         if k == 0:

@@ -259,3 +259,124 @@ def test_bands_of_a_spectrum_on_their_own_cells_agree_with_a_direct_solve():
     # (sd) of 2.3 % between the two routes (max 3.2 %; this seed +0.9 %), so 8 % is 3.5 sd.  A cell of 2 instead
     # of 4 longest wavelengths per band measured +6 % (a real bias of too small a cell)
     assert abs(x.mean_gap / d.mean_gap - 1) < 0.08
+
+
+# ----------------------------------------------------------------------------- anisotropic spectra
+ANISO = [(3.0, "angular"), (1 / 3, "angular"), (3.0, "elliptic"), (0.1, "elliptic")]
+
+
+@pytest.mark.parametrize("tripp, kind", ANISO)
+def test_band_psd_of_an_anisotropic_spectrum_and_its_rest_partition_the_exact_moments(tripp, kind):
+    from homog.multiscale import band_psd
+
+    psd = SelfAffinePSD(q0=2 * K, qr=4 * K, q1=64 * K, hurst=0.8, hrms=1e-6, tripp=tripp, anisotropy=kind)
+    whole = [psd.moment(0), *psd.m2_directional]
+    for cut in (3 * K, 16 * K):  # below and above the roll-off
+        band, rest = band_psd(psd, q_lo=cut), psd.truncated(q1=cut)
+        assert band.tripp == tripp and band.anisotropy == kind
+        parts = [band.moment(0) + rest.moment(0),
+                 *(a + b for a, b in zip(band.m2_directional, rest.m2_directional))]
+        # m0, m2x, m2y of band + rest = whole: exact integrals, so round-off (relative; the rescaled C0 and the
+        # 1e-12 plateau the band keeps above qr contribute ~1e-24).  A band that lost its tripp would miss m2x by
+        # (1 - 2 / (1 + tripp)) ~ 50 % (angular) or more (elliptic)
+        assert np.allclose(parts, whole, rtol=1e-12, atol=0)
+        # independently, on a grid: the band's sampled C is the whole spectrum's where the construction's radial
+        # variable (|q| angular, the ellipse radius elliptic) is >= the cut, zero elsewhere
+        # a grid that resolves the whole spectrum (homog.psd's own required size and shape for it)
+        size = psd.resolution((16, 16), (L, L))["required_size"]
+        shape = psd.resolution((16, 16), size)["required_shape"]
+        gb, gw = band.on_grid(shape, size).C, psd.on_grid(shape, size).C
+        from homog.fft import wavevectors
+
+        qx, qy = wavevectors(shape, size)
+        rho = np.sqrt(qx ** 2 + qy ** 2) if kind == "angular" else np.sqrt(tripp * qx ** 2 + qy ** 2 / tripp)
+        rho = np.broadcast_to(rho, gw.shape)
+        inside = (rho > cut * (1 + 1e-9))  # strictly above (the edge itself is a set of measure zero)
+        assert np.allclose(gb[inside], gw[inside], rtol=1e-9, atol=0)  # relative round-off of C0's rescale
+        assert np.all(gb[rho < cut * (1 - 1e-9)] == 0.0)
+
+
+@pytest.mark.parametrize("tripp, kind", ANISO + [(10.0, "angular"), (1.0, "angular")])
+def test_spectrum_bands_of_an_anisotropic_spectrum_resolve_each_axis(tripp, kind):
+    from homog.cell import extent
+    from homog.multiscale import band_psd, spectrum_bands
+
+    psd = SelfAffinePSD(q0=2e3, qr=2e5, q1=7.8e9, hurst=0.8, hrms=1e-6, tripp=tripp, anisotropy=kind)
+    bands = spectrum_bands(psd, cell=256)
+    iso = spectrum_bands(psd.with_(tripp=1.0), cell=256)
+    assert [(b["q_lo"], b["q_hi"]) for b in bands] == [(b["q_lo"], b["q_hi"]) for b in iso]  # same band ratio
+    kx, ky = extent(tripp)
+    for b, bi in zip(bands, iso):
+        nx, ny = b["shape"]
+        assert (nx, ny) == (256 * kx, 256 * ky) and bi["shape"] == (256, 256)  # cost kx * ky the isotropic band
+        bp = band_psd(psd.truncated(q1=b["q_hi"]), q_lo=b["q_lo"]) if b["q_lo"] > psd.q0 else \
+            psd.truncated(q1=b["q_hi"])
+        ex, ey, lx, ly = bp._extent()  # largest |qx|, |qy| and smallest qx, qy with power (homog.psd)
+        (Lx, Ly) = b["size"]
+        # >= 8 points per shortest wavelength along each axis, >= 4 extent-rule longest wavelengths per side
+        # (1e-9: the ratio's round-off)
+        assert ex * Lx / (2 * math.pi) <= nx / 8 * (1 + 1e-9) and ey * Ly / (2 * math.pi) <= ny / 8 * (1 + 1e-9)
+        assert lx * Lx / (2 * math.pi) >= 4 * kx * (1 - 1e-9) and ly * Ly / (2 * math.pi) >= 4 * ky * (1 - 1e-9)
+        assert bp.resolution(b["shape"], b["size"])["resolved"]  # homog.psd's own check of the grid
+    with pytest.raises(ValueError, match="max_points"):
+        spectrum_bands(psd.with_(tripp=10.0), cell=256, max_points=256 * 256 * 4)  # needs 5 x 256^2
+
+
+@pytest.mark.parametrize("axis", [0, 1])
+def test_interface_solver_on_a_rectangular_cell_matches_the_series_stiffness_closed_form(axis):
+    # the closed form of test_small_sinusoid_on_an_exponential_law_... on a rectangular grid and cell
+    # (48 x 16 points over 1.5 L x 0.5 L), the wave along x or along y: the operator's |q| must be the physical one
+    shape, size = (48, 16), (1.5 * L, 0.5 * L)
+    ell, p0, P = 1e-7, 1e5, 2e3
+    q = 2 * math.pi * 2 / size[axis]  # the second harmonic of that side
+    a = 1e-3 * ell
+    x = np.arange(shape[axis]) * size[axis] / shape[axis]
+    wave = a * np.cos(q * x)
+    h = np.repeat(wave[:, None], shape[1], axis=1) if axis == 0 else np.repeat(wave[None, :], shape[0], axis=0)
+    r = InterfaceContactSolver(h, size, E_r=E_R, law=exponential_law(p0=p0, ell=ell)).solve(pressure=P)
+    dg = -a * (E_R * q / 2) / (E_R * q / 2 + P / ell)
+    line = (r.gap - r.mean_gap)[:, 0] if axis == 0 else (r.gap - r.mean_gap)[0, :]
+    amp = 2 * np.mean(line * np.cos(q * x))
+    assert abs(amp / dg - 1) < 1e-5  # as in the square test: O((dg/ell)^2) = 1e-6 nonlinearity, with margin
+    from scipy.special import i0
+
+    assert abs(r.mean_gap / (ell * math.log(p0 * i0(dg / ell) / P)) - 1) < 1e-9  # tol 1e-9 of P, relative
+
+
+def test_split_of_a_rectangular_anisotropic_surface_is_exact():
+    psd = SelfAffinePSD(q0=2 * K, qr=4 * K, q1=16 * K, hurst=0.8, hrms=1e-6, tripp=3.0)
+    s = generate_surface(psd, (128, 64), (L, L / 2), seed=2)  # 8 points per shortest wavelength on both axes
+    c, f = split_surface(s, split_q=8 * K)
+    assert c.shape == (64, 32) and f.shape == s.shape  # 8 points per shortest coarse wavelength along each side
+    c_full, _ = split_surface(s, split_q=8 * K, coarse_shape=s.shape)
+    # round-off, as in the square test
+    assert np.max(np.abs(c_full.heights + f.heights - (s.heights - s.heights.mean()))) < 1e-12 * 1e-6 * 1e3
+    assert abs(c.hrms() ** 2 + f.hrms() ** 2 - s.hrms() ** 2) < 1e-12 * s.hrms() ** 2
+    # the directional slopes add too (disjoint modes): the anisotropy is split, not mixed
+    for a, b, w in zip(c.slope_directional(), f.slope_directional(), s.slope_directional()):
+        assert abs(a + b - w) < 1e-10 * w
+
+
+def test_bands_of_an_anisotropic_spectrum_on_rectangular_cells_agree_with_a_direct_solve():
+    from homog.multiscale import multiband_psd_contact
+
+    # tripp = 3 (ridges along x): bands [8, 32) on (L, L/2) and [2, 8) on (4L, 2L), both 256 x 128; the direct
+    # 256^2 cell (L, L) holds 2 roll-off wavelengths per side, homog.cell.extent's rule at tripp 3
+    psd = SelfAffinePSD(q0=2 * K, qr=4 * K, q1=32 * K, hurst=0.8, hrms=1e-6, tripp=3.0)
+    P = 0.02 * E_R * psd.rms_slope
+    r = multiband_psd_contact(psd, E_r=E_R, pressures=[P], cell=128, wavelengths=4, seed=0, band_n=30)
+    assert [b["shape"] for b in r.bands] == [(256, 128), (256, 128)]
+    assert np.allclose([b["size"] for b in r.bands], [(L, L / 2), (4 * L, 2 * L)], rtol=1e-12, atol=0)
+    (x,) = r.results
+    assert x.residual <= 1e-9
+    d = solve_contact(generate_surface(psd, (256, 256), (L, L), seed=0), E_r=E_R, pressure=P)
+    # other realizations than the direct solve's: at this load over seeds 0-5 the u ratio scattered with sd 3.5 %
+    # (max |.| 4.9 %; this seed +2.1 %, docs/multiscale.md 'Anisotropic spectra'), so 11 % is 3 sd; the coarsest
+    # band alone on a hard wall misses by > 15 % (checked below)
+    assert abs(x.mean_gap / d.mean_gap - 1) < 0.11
+    # A/A0: sd 3.4 % over the same seeds (max |.| 5.7 %, this seed -3.7 %): 12 % is 3.5 sd
+    assert abs(x.area_fraction / d.area_fraction - 1) < 0.12
+    b = r.bands[-1]  # the coarse band alone, the route's own draw (seed 1000 * 0 + 1)
+    coarse = generate_surface(psd.truncated(q1=b["q_hi"]), b["shape"], b["size"], seed=1)
+    hw = solve_contact(coarse, E_r=E_R, pressure=P)
+    assert hw.mean_gap / d.mean_gap - 1 < -0.15
