@@ -347,3 +347,124 @@ def run(sizes=None, seeds=None, rows=None, fine_cell=None):
               + " ".join(f"{100 * e:+.2f}%" for e in dA.mean(axis=0)))
     save("multiscale", dict(rows=out, bias=bias, flow=flow, phifs=phifs))
     return out
+
+
+# ----------------------------------------------------------------------------- anisotropic spectra (issue 23)
+ANISO_LOADS = (0.01, 0.02, 0.04)  # E_r x rms slope: the isotropic own-cell record's 0.02 and an octave either side
+ANISO_FLOW_LOADS = (0.0025, 0.01, 0.02, 0.04, 0.08)
+
+
+def _aniso_psd(tripp, anisotropy="angular"):
+    """The 2-decade validation spectrum of docs/multiscale.md, 'Anisotropic spectra': q0 / qr / q1 = 2 / 4 / 32
+    2pi/L, H = 0.8, h_rms = 1 um (the isotropic own-cell record's spectrum), Tripp number ``tripp``."""
+    k = 2 * math.pi / L
+    return SelfAffinePSD(q0=2 * k, qr=4 * k, q1=32 * k, hurst=0.8, hrms=1e-6, tripp=tripp, anisotropy=anisotropy)
+
+
+def aniso_contact_study(seed, tripp, *, anisotropy="angular", cell=128, band_n=30, log=print):
+    """Own-cell bands of an anisotropic spectrum (:func:`homog.multiscale.multiband_psd_contact`, ``cell``: bands
+    [8, 32) and [2, 8) 2pi/L on rectangular cells) against the direct hard-wall solve of another realization on
+    256^2 over (L, L) (8 points per shortest wavelength; the cell holds 2 roll-off wavelengths per side, which is
+    homog.cell.extent's rule for tripp = 3 and 1/3), at ANISO_LOADS."""
+    from homog.multiscale import multiband_psd_contact
+
+    psd = _aniso_psd(tripp, anisotropy)
+    P = [f * E_R * psd.rms_slope for f in ANISO_LOADS]
+    t = time.perf_counter()
+    r = multiband_psd_contact(psd, E_r=E_R, pressures=P, cell=cell, wavelengths=4, seed=seed, band_n=band_n)
+    t_bands = time.perf_counter() - t
+    t = time.perf_counter()
+    s = generate_surface(psd, (256, 256), (L, L), seed=seed)
+    hw = ContactSolver(s.heights, s.size, E_r=E_R)
+    direct, prev = [], None
+    for p in P:
+        prev = hw.solve(pressure=p, initial=None if prev is None else prev.pressure)
+        direct.append(prev)
+    t_direct = time.perf_counter() - t
+    out = dict(seed=seed, tripp=tripp, anisotropy=anisotropy, cell=cell, loads=list(ANISO_LOADS),
+               bands=[dict(q_lo=b["q_lo"], q_hi=b["q_hi"], shape=list(b["shape"]), size=list(b["size"]),
+                           seconds=b["seconds"]) for b in r.bands],
+               gap=[x.mean_gap for x in r.results], area=[x.area_fraction for x in r.results],
+               direct_gap=[d.mean_gap for d in direct], direct_area=[d.area_fraction for d in direct],
+               seconds=dict(bands=t_bands, direct=t_direct), hrms=psd.hrms)
+    out["gap_err"] = [a / b - 1 for a, b in zip(out["gap"], out["direct_gap"])]
+    out["area_err"] = [a / b - 1 for a, b in zip(out["area"], out["direct_area"])]
+    log(f"  aniso contact tripp {tripp:g} seed {seed}: u err " + " ".join(f"{100 * e:+.2f}%" for e in out["gap_err"])
+        + "  A err " + " ".join(f"{100 * e:+.2f}%" for e in out["area_err"])
+        + f"  ({t_bands:.1f} s bands, {t_direct:.1f} s direct)", flush=True)
+    return out
+
+
+def aniso_flow_study(seed, tripp, *, anisotropy="angular", n=256, split=8, fine_n=40, log=print):
+    """The exact split of ONE anisotropic surface (n^2 over (L, L), the spectrum of :func:`aniso_contact_study`)
+    at ``split`` 2pi/L (coarse 64^2 at split 8), :func:`homog.multiscale_flow.two_band_flow` against the direct
+    solve (hard wall + cell_factors) at ANISO_FLOW_LOADS: phi_p,xx, phi_p,yy and their ratio."""
+    from homog.multiscale_flow import two_band_flow
+
+    k = 2 * math.pi / L
+    psd = _aniso_psd(tripp, anisotropy)
+    s = generate_surface(psd, (n, n), (L, L), seed=seed)
+    P = [f * E_R * s.rms_slope() for f in ANISO_FLOW_LOADS]
+    res = two_band_flow(s, split_q=split * k, E_r=E_R, pressures=P, fine_n=fine_n)
+    rows = res.rows
+    out = dict(seed=seed, tripp=tripp, anisotropy=anisotropy, n=n, split=split, fine_n=fine_n,
+               loads=list(ANISO_FLOW_LOADS), seconds=res.seconds, D=s.D(),
+               direct_area=[r.direct_area_fraction for r in rows], area=[r.area_fraction for r in rows],
+               gap_err=[r.mean_gap / r.direct_mean_gap - 1 for r in rows],
+               phi_p_xx=[r.phi_p[0, 0] for r in rows], phi_p_yy=[r.phi_p[1, 1] for r in rows],
+               direct_phi_p_xx=[r.direct_phi_p[0, 0] for r in rows],
+               direct_phi_p_yy=[r.direct_phi_p[1, 1] for r in rows],
+               sealed=[r.sealed_fraction for r in rows])
+    for name in ("phi_s", "phi_f", "phi_fp", "phi_fs"):
+        out[name] = [getattr(r, name) for r in rows]
+        out["direct_" + name] = [getattr(r, "direct_" + name) for r in rows]
+    out["xx_err"] = [a / b - 1 for a, b in zip(out["phi_p_xx"], out["direct_phi_p_xx"])]
+    out["yy_err"] = [a / b - 1 for a, b in zip(out["phi_p_yy"], out["direct_phi_p_yy"])]
+    out["ratio_err"] = [(a / b) / (c / d) - 1 for a, b, c, d in zip(out["phi_p_xx"], out["phi_p_yy"],
+                                                                    out["direct_phi_p_xx"], out["direct_phi_p_yy"])]
+    log(f"  aniso flow tripp {tripp:g} seed {seed}: xx err " + " ".join(f"{100 * e:+.2f}%" for e in out["xx_err"])
+        + "  yy err " + " ".join(f"{100 * e:+.2f}%" for e in out["yy_err"])
+        + "  ratio err " + " ".join(f"{100 * e:+.2f}%" for e in out["ratio_err"])
+        + "  " + " ".join(f"{k}={v:.1f}s" for k, v in res.seconds.items()), flush=True)
+    return out
+
+
+def aniso_run(kind="contact", tripps=(3.0, 1 / 3, 1.0), seeds=(0, 1, 2, 3, 4, 5), name=None, **kw):
+    """docs/multiscale.md 'Anisotropic spectra': ``kind`` "contact" (:func:`aniso_contact_study`) or "flow"
+    (:func:`aniso_flow_study`) over tripps x seeds, saved to benchmarks/results/<name>.json after every run
+    (default name multiscale_aniso_<kind>)."""
+    f = aniso_contact_study if kind == "contact" else aniso_flow_study
+    out = []
+    for tr in tripps:
+        for sd in seeds:
+            out.append(f(sd, tr, **kw))
+            save(name or f"multiscale_aniso_{kind}", out)
+    return out
+
+
+def aniso_cell_study(variant, tripp=3.0, seeds=range(12), log=print):
+    """The own-cell bands' cell rule at ``tripp`` (docs/multiscale.md, 'Anisotropic spectra'): ``variant``
+    "default" (homog.cell.extent x 4 longest wavelengths per side, cell 128), "square" (the isotropic rule: extent
+    patched to (1, 1), a measurement device only) or "big" (8 longest wavelengths, cell 256: the same bands on
+    cells twice larger per side), each the coarsest band's u_mean and A/A0 at ANISO_LOADS per seed."""
+    from unittest import mock
+
+    from homog.multiscale import multiband_psd_contact
+
+    psd = _aniso_psd(tripp)
+    P = [f * E_R * psd.rms_slope for f in ANISO_LOADS]
+    cell, m = (256, 8) if variant == "big" else (128, 4)
+    patch = mock.patch("homog.cell.extent", lambda t: (1, 1)) if variant == "square" else mock.MagicMock()
+    out = []
+    with patch:
+        for sd in seeds:
+            t = time.perf_counter()
+            r = multiband_psd_contact(psd, E_r=E_R, pressures=P, cell=cell, wavelengths=m, seed=sd, band_n=30)
+            out.append(dict(seed=sd, tripp=tripp, variant=variant, gap=[x.mean_gap for x in r.results],
+                            area=[x.area_fraction for x in r.results], shapes=[list(b["shape"]) for b in r.bands],
+                            sizes=[list(b["size"]) for b in r.bands], seconds=time.perf_counter() - t))
+            log(f"  cell {variant} tripp {tripp:g} seed {sd}: shapes {out[-1]['shapes']} u/h_rms "
+                + " ".join(f"{g / psd.hrms:.4f}" for g in out[-1]["gap"]) + " A "
+                + " ".join(f"{a:.5f}" for a in out[-1]["area"]), flush=True)
+            save(f"multiscale_aniso_cell_{variant}", out)
+    return out

@@ -309,8 +309,9 @@ def composite_cell_factors(gap, size, *, fine, hrms, case="A", solver="auto", to
 class TwoBandFlowRow:
     """One pressure of :func:`two_band_flow`: the two-band factors and (``compare=True``) those of the direct
     solve of the whole surface (``direct_*``; NaN without).  ``phi_p_error`` compares the mean of the diagonal,
-    ``(phi_p,xx + phi_p,yy) / 2`` (the surfaces are isotropic; each diagonal entry alone is in
-    ``phi_p`` / ``direct_phi_p``), relative; ``conductance_error`` the same for u_mean^3 phi_p (the flux at a
+    ``(phi_p,xx + phi_p,yy) / 2`` (for isotropic surfaces; each diagonal entry alone is in ``phi_p`` /
+    ``direct_phi_p``, which is what to compare on an anisotropic surface: docs/multiscale.md, 'Anisotropic
+    spectra'), relative; ``conductance_error`` the same for u_mean^3 phi_p (the flux at a
     given gradient, free of the mean gap's own error)."""
 
     pressure: float

@@ -380,3 +380,28 @@ def test_bands_of_an_anisotropic_spectrum_on_rectangular_cells_agree_with_a_dire
     coarse = generate_surface(psd.truncated(q1=b["q_hi"]), b["shape"], b["size"], seed=1)
     hw = solve_contact(coarse, E_r=E_R, pressure=P)
     assert hw.mean_gap / d.mean_gap - 1 < -0.15
+
+
+def test_two_band_flow_of_an_anisotropic_surface_keeps_its_flow_anisotropy():
+    from homog.multiscale_flow import two_band_flow
+
+    # 128^2, q0/qr/q1 = 2/4/16 2pi/L, tripp 3 (easy flow along x), the exact split at 8 2pi/L (coarse 64^2)
+    psd = SelfAffinePSD(q0=2 * K, qr=4 * K, q1=16 * K, hurst=0.8, hrms=1e-6, tripp=3.0)
+    s = generate_surface(psd, (128, 128), (L, L), seed=0)
+    P = [0.01 * E_R * s.rms_slope()]
+    (r,) = two_band_flow(s, split_q=8 * K, E_r=E_R, pressures=P, fine_n=20).rows
+    d, t = r.direct_phi_p, r.phi_p
+    assert d[0, 0] / d[1, 1] > 2  # the direct solve's flow anisotropy (measured 2.50 on this seed)
+    # per axis against the direct solve of the same surface: measured over seeds 0-5 at this load, xx (easy)
+    # -0.3 .. -5.6 %, yy (hard, nearer its percolation) -6.4 .. -11.9 % (this seed -11.7 %), the xx/yy ratio
+    # +2.9 .. +12.9 % (docs/multiscale.md, 'Anisotropic spectra': the local law's bias grows towards each
+    # direction's percolation, so the route over-states the anisotropy); 8 / 16 / 20 % bound them with margin,
+    # far below the O(1) error of axes mixed up (ratio 1 / 2.5)
+    assert abs(t[0, 0] / d[0, 0] - 1) < 0.08 and abs(t[1, 1] / d[1, 1] - 1) < 0.16
+    assert abs((t[0, 0] / t[1, 1]) / (d[0, 0] / d[1, 1]) - 1) < 0.20
+    # the surface turned by 90 degrees: the flow tensor turns with it (xx <-> yy, xy -> -xy), a symmetry of the
+    # physics the grids keep exactly; measured to 2e-5 relative (the contact solves' tolerances carried into the
+    # fine table), 1e-4 with margin
+    (q,) = two_band_flow(s.rotate90(), split_q=8 * K, E_r=E_R, pressures=P, fine_n=20, compare=False).rows
+    rot = np.array([[t[1, 1], -t[1, 0]], [-t[0, 1], t[0, 0]]])
+    assert np.allclose(q.phi_p, rot, rtol=0, atol=1e-4 * t[0, 0])
