@@ -365,7 +365,9 @@ def aniso_contact_study(seed, tripp, *, anisotropy="angular", cell=128, band_n=3
     """Own-cell bands of an anisotropic spectrum (:func:`homog.multiscale.multiband_psd_contact`, ``cell``: bands
     [8, 32) and [2, 8) 2pi/L on rectangular cells) against the direct hard-wall solve of another realization on
     256^2 over (L, L) (8 points per shortest wavelength; the cell holds 2 roll-off wavelengths per side, which is
-    homog.cell.extent's rule for tripp = 3 and 1/3), at ANISO_LOADS."""
+    homog.cell.extent's rule for tripp = 3 and 1/3), longer along an axis where the extent rule asks for more
+    (tripp 10: 640 x 256 over (2.5 L, L)), at ANISO_LOADS."""
+    from homog.cell import extent
     from homog.multiscale import multiband_psd_contact
 
     psd = _aniso_psd(tripp, anisotropy)
@@ -374,7 +376,8 @@ def aniso_contact_study(seed, tripp, *, anisotropy="angular", cell=128, band_n=3
     r = multiband_psd_contact(psd, E_r=E_R, pressures=P, cell=cell, wavelengths=4, seed=seed, band_n=band_n)
     t_bands = time.perf_counter() - t
     t = time.perf_counter()
-    s = generate_surface(psd, (256, 256), (L, L), seed=seed)
+    f = [max(1.0, k / 2) for k in extent(tripp)]  # the (L, L) cell holds 2 roll-off wavelengths per side
+    s = generate_surface(psd, (round(256 * f[0]), round(256 * f[1])), (f[0] * L, f[1] * L), seed=seed)
     hw = ContactSolver(s.heights, s.size, E_r=E_R)
     direct, prev = [], None
     for p in P:
@@ -386,7 +389,8 @@ def aniso_contact_study(seed, tripp, *, anisotropy="angular", cell=128, band_n=3
                            seconds=b["seconds"]) for b in r.bands],
                gap=[x.mean_gap for x in r.results], area=[x.area_fraction for x in r.results],
                direct_gap=[d.mean_gap for d in direct], direct_area=[d.area_fraction for d in direct],
-               seconds=dict(bands=t_bands, direct=t_direct), hrms=psd.hrms)
+               seconds=dict(bands=t_bands, direct=t_direct), hrms=psd.hrms, direct_shape=list(s.shape),
+               direct_size=list(s.size))
     out["gap_err"] = [a / b - 1 for a, b in zip(out["gap"], out["direct_gap"])]
     out["area_err"] = [a / b - 1 for a, b in zip(out["area"], out["direct_area"])]
     log(f"  aniso contact tripp {tripp:g} seed {seed}: u err " + " ".join(f"{100 * e:+.2f}%" for e in out["gap_err"])
@@ -467,4 +471,29 @@ def aniso_cell_study(variant, tripp=3.0, seeds=range(12), log=print):
                 + " ".join(f"{g / psd.hrms:.4f}" for g in out[-1]["gap"]) + " A "
                 + " ".join(f"{a:.5f}" for a in out[-1]["area"]), flush=True)
             save(f"multiscale_aniso_cell_{variant}", out)
+    return out
+
+
+def aniso_reference_spectrum(tripps=(1.0, 10.0), seed=0, log=print):
+    """The paper's reference spectrum whole (docs/multiscale.md, 'The paper's reference spectrum, whole') at Tripp
+    numbers ``tripps`` (angular): multiband_psd_contact(cell=256, band_n=20), loads 0.005 / 0.01 / 0.02 / 0.04
+    E_r rms slope, E_r = 6.67 MPa; saved to benchmarks/results/multiscale_aniso_reference.json."""
+    from homog.multiscale import multiband_psd_contact
+
+    E = 6.67e6
+    out = []
+    for tr in tripps:
+        psd = SelfAffinePSD(q0=2e3, qr=2e5, q1=7.8e9, hurst=0.8, hrms=1e-6, tripp=tr)
+        P = [f * E * psd.rms_slope for f in (0.005, 0.01, 0.02, 0.04)]
+        t = time.perf_counter()
+        r = multiband_psd_contact(psd, E_r=E, pressures=P, cell=256, band_n=20, seed=seed)
+        out.append(dict(tripp=tr, seed=seed, seconds=time.perf_counter() - t,
+                        u_over_h=[x.mean_gap / psd.hrms for x in r.results], area=[x.area_fraction for x in r.results],
+                        beyond=[x.beyond for x in r.results], newton=[x.iterations for x in r.results],
+                        bands=[dict(q_lo=b["q_lo"], q_hi=b["q_hi"], shape=list(b["shape"]), size=list(b["size"]),
+                                    seconds=b["seconds"]) for b in r.bands]))
+        log(f"  reference spectrum tripp {tr:g} seed {seed}: u/h_rms "
+            + " ".join(f"{u:.4f}" for u in out[-1]["u_over_h"]) + " A/A0 "
+            + " ".join(f"{a:.5f}" for a in out[-1]["area"]) + f" ({out[-1]['seconds']:.0f} s)", flush=True)
+        save("multiscale_aniso_reference", out)
     return out

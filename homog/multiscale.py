@@ -789,7 +789,7 @@ class SpectrumBandsResult:
 
     results: tuple
     laws: tuple
-    bands: tuple  # dicts: q_lo, q_hi, shape, size, hrms, seconds
+    bands: tuple  # dicts: q_lo, q_hi, shape, size, extent, hrms, seconds
     seconds: float
 
 
