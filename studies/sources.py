@@ -438,8 +438,9 @@ class MultiscaleSource:
         pressures = sorted((f.loads.values() * scene.E_r * psd.rms_slope).tolist())
         vp.notes.append(f"{v}: multiscale -> {len(bands)} bands of {o['cell']}^2 from q = {bands[-1]['q_lo']:.3g} "
                         f"to {bands[0]['q_hi']:.3g} 1/m, {o['rows']} rows each, finest first")
-        cost = SECONDS_PER_LOAD_256 * (o["cell"] / 256) ** 2 * o["rows"]
-        def chain(part, seed, bands, cost):
+        def cost_of(b):  # per load as a 256^2 table row, scaled by the band's points (anisotropic cells are longer)
+            return SECONDS_PER_LOAD_256 * o["rows"] * b["shape"][0] * b["shape"][1] / 256 ** 2
+        def chain(part, seed, bands):
             out, finer = [], None
             for k, b in enumerate(bands):
                 last = k == len(bands) - 1
@@ -451,16 +452,17 @@ class MultiscaleSource:
                                pressures=pressures if last else None)
                 if finer is not None:  # the finer band's file, by id (the runner's needs) and content (the key)
                     payload.update(needs=[finer.id], finer=finer.key)
-                finer = vp.task(id=f"multiscale/{v}/{part}/band{k}", kind=self.name, payload=payload, cost=cost)
+                finer = vp.task(id=f"multiscale/{v}/{part}/band{k}", kind=self.name, payload=payload,
+                                cost=cost_of(b))
                 out.append(finer)
             return out
 
-        tasks = [t for r in range(f.realizations) for t in chain(f"r{r}", scene.seed + r, bands, cost)]
+        tasks = [t for r in range(f.realizations) for t in chain(f"r{r}", scene.seed + r, bands)]
         if o["band_check"]:
             narrow = spectrum_bands(psd, cell=o["cell"] // 2)
             vp.notes.append(f"{v}: band check -> one chain of {len(narrow)} bands of {o['cell'] // 2}^2 (half the "
                             "band ratio): the closure's bias as an error estimate")
-            tasks += chain(BAND_CHECK, scene.seed, narrow, cost / 4)
+            tasks += chain(BAND_CHECK, scene.seed, narrow)
         return tasks
 
     def plan_map(self, vp):
