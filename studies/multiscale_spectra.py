@@ -29,7 +29,7 @@ The analytic side is the mean-field theory itself.
 Writes ``multiscale_spectra.h5`` (per scene and variant: both tables, the comparison columns and both curves,
 atomically), ``multiscale_spectra.md`` (the comparison table) and ``multiscale_<scene>.png`` (factors and
 Stribeck curves).  ``python -m studies.multiscale_spectra --out DIR [--scenes reference,experiment,fig1]
-[--cell 256] [--realizations 2]``.  Curves are cached per content hash under ``DIR/multiscale_curves/``; the
+[--cell 256] [--realizations 2] [--isotropic]``.  Curves are cached per content hash under ``DIR/multiscale_curves/``; the
 tables under ``DIR/tasks/`` (the runner's): a killed run resumes without recomputing either.
 """
 from __future__ import annotations
@@ -63,11 +63,19 @@ COLUMNS = ("phi_p_xx", "phi_s", "phi_f", "phi_fs", "phi_fp")
 U_OVER_H = np.geomspace(0.02, 8.0, 80)
 
 
-def load(name, *, cell=None, realizations=None, speeds=None):
+def load(name, *, cell=None, realizations=None, speeds=None, isotropic=False):
     """The scene ``multiscale_<name>.toml`` with its [factors.multiscale] cell, [factors] realizations and
-    [stribeck] speeds (a (min, max, n) triple) replaced where given (for tests and quick looks)."""
+    [stribeck] speeds (a (min, max, n) triple) replaced where given (for tests and quick looks); ``isotropic``: its
+    variants with tripp = 1 only (the anisotropic bands cost 4-5 x the points)."""
     path = SCENES_DIR / f"multiscale_{name}.toml"
     data = tomllib.loads(path.read_text())
+    if isotropic:
+        base = data.get("psd", {}).get("tripp", 1.0)
+        data["variants"] = {k: v for k, v in data.get("variants", {"base": {}}).items()
+                            if v.get("tripp", base) == 1.0}
+        pv = data.get("stribeck", {}).get("per_variant")
+        if pv is not None:
+            data["stribeck"]["per_variant"] = {k: v for k, v in pv.items() if k in data["variants"]}
     if cell is not None:
         data["factors"].setdefault("multiscale", {})["cell"] = int(cell)
     if realizations is not None:
@@ -175,8 +183,8 @@ def compare(scene, variant, table) -> dict:
                 area_num=np.asarray(table.columns["contact_area"], float), area_ana=pc.area_fraction(p))
 
 
-def run(out_dir, *, scenes=SCENES, cell=None, realizations=None, speeds=None, executor=None, log=print,
-        plot=True) -> Path:
+def run(out_dir, *, scenes=SCENES, cell=None, realizations=None, speeds=None, isotropic=False, executor=None,
+        log=print, plot=True) -> Path:
     """Every scene's tables (the batch runner), comparisons and curves -> ``multiscale_spectra.h5`` (module
     docstring)."""
     out = Path(out_dir)
@@ -184,7 +192,7 @@ def run(out_dir, *, scenes=SCENES, cell=None, realizations=None, speeds=None, ex
     t0 = time.perf_counter()
     results = {}
     for name in scenes:
-        scene = load(name, cell=cell, realizations=realizations, speeds=speeds)
+        scene = load(name, cell=cell, realizations=realizations, speeds=speeds, isotropic=isotropic)
         log(f"{scene.name}: {scene.description}")
         ctx = runner.make_executor("local", workers=2) if executor is None else _nullcontext(executor)
         with ctx as ex:
@@ -338,12 +346,13 @@ def main(argv=None):
     ap.add_argument("--scenes", default=",".join(SCENES), help=f"comma-separated, of {', '.join(SCENES)}")
     ap.add_argument("--cell", type=int, default=None, help="band grid (default: the scenes' 256)")
     ap.add_argument("--realizations", type=int, default=None, help="default: the scenes' 2")
+    ap.add_argument("--isotropic", action="store_true", help="only the variants with tripp = 1")
     a = ap.parse_args(argv)
     names = [s for s in a.scenes.split(",") if s]
     bad = [s for s in names if s not in SCENES]
     if bad:
         ap.error(f"--scenes {bad}: allowed {', '.join(SCENES)}")
-    run(a.out, scenes=names, cell=a.cell, realizations=a.realizations)
+    run(a.out, scenes=names, cell=a.cell, realizations=a.realizations, isotropic=a.isotropic)
     print(Path(a.out, "multiscale_spectra.md").read_text())
 
 
