@@ -65,6 +65,17 @@ from ._record import save
 L, E_R, LOADS = 1e-3, 1e7, (0.005, 0.01, 0.02, 0.04)
 
 
+
+def _direct_path(s, P):
+    """The hard-wall load path of surface ``s`` over the pressures ``P`` (Pa, ascending), each step warm-started
+    from the previous pressure field: the direct reference of the band studies."""
+    hw = ContactSolver(s.heights, s.size, E_r=E_R)
+    direct, prev = [], None
+    for p in P:
+        prev = hw.solve(pressure=p, initial=None if prev is None else prev.pressure)
+        direct.append(prev)
+    return direct
+
 def study(n, seed, rows, m, log=print):
     k = 2 * math.pi / L
     q1 = n / 8
@@ -77,11 +88,7 @@ def study(n, seed, rows, m, log=print):
     two_band_contact(generate_surface(psd.with_(q1=16 * k) if q1 > 16 else psd, (128, 128), (L, L), seed=seed),
                      split_q=4 * k, E_r=E_R, pressures=P[:1], fine_n=4, compare=False)
     t = time.perf_counter()
-    hw = ContactSolver(s.heights, s.size, E_r=E_R)
-    direct, prev = [], None
-    for p in P:
-        prev = hw.solve(pressure=p, initial=None if prev is None else prev.pressure)
-        direct.append(prev)
+    direct = _direct_path(s, P)
     t_direct = time.perf_counter() - t
     out = dict(n=n, seed=seed, split_q=split * k, law_rows=rows, fine_cell=m, slope=slope, loads=list(LOADS),
                direct_seconds=t_direct, direct_mean_gap=[d.mean_gap for d in direct],
@@ -132,11 +139,7 @@ def bias_study(seed, log=print):
     s = generate_surface(psd, (512, 512), (L, L), seed=seed)
     slope = s.rms_slope()
     P = [f * E_R * slope for f in BIAS_LOADS]
-    hw = ContactSolver(s.heights, s.size, E_r=E_R)
-    direct, prev = [], None
-    for p in P:
-        prev = hw.solve(pressure=p, initial=None if prev is None else prev.pressure)
-        direct.append(prev)
+    direct = _direct_path(s, P)
     c, f = split_surface(s, split_q=16 * k, coarse_shape=(128, 128))
     law = interface_law(f, E_r=E_R, n=80, p_min=1e-5 * E_R * slope, p_max=2.0 * E_R * slope)
     variants = dict(rows80=_variant(law), rows40=_variant(law, 2), rows20=_variant(law, 4),
@@ -526,11 +529,7 @@ def aniso_contact_study(seed, tripp, *, anisotropy="angular", cell=128, band_n=3
     t = time.perf_counter()
     f = [max(1.0, k / 2) for k in extent(tripp)]  # the (L, L) cell holds 2 roll-off wavelengths per side
     s = generate_surface(psd, (round(256 * f[0]), round(256 * f[1])), (f[0] * L, f[1] * L), seed=seed)
-    hw = ContactSolver(s.heights, s.size, E_r=E_R)
-    direct, prev = [], None
-    for p in P:
-        prev = hw.solve(pressure=p, initial=None if prev is None else prev.pressure)
-        direct.append(prev)
+    direct = _direct_path(s, P)
     t_direct = time.perf_counter() - t
     out = dict(seed=seed, tripp=tripp, anisotropy=anisotropy, cell=cell, loads=list(ANISO_LOADS),
                bands=[dict(q_lo=b["q_lo"], q_hi=b["q_hi"], shape=list(b["shape"]), size=list(b["size"]),

@@ -492,28 +492,9 @@ def run(scene: Scene, out, *, executor=None, shard=None, log=print, progress=Non
             log(f"done {t.id} ({secs:.1f} s) -> {t.path.name}")
             bar.update(1)
 
-    with ctx as ex, _progress(len(pending_of(p)), disable) as bar:
-        while True:  # factor tables; with realizations = "auto", in rounds planned from the finished ones
-            stage1 = [t for t in pending_of(p) if t.kind in SOURCES]
-            # factor tasks that read others (a multiscale band reads the finer band's file) in rounds: those whose
-            # inputs exist, then those that waited for them; what still waits is logged by the last call
-            todo = stage1
-            while todo and not failed:
-                now = [t for t in todo if _ready(p, t)]
-                if not now:
-                    break
-                run_stage(ex, bar, now)
-                todo = [t for t in todo if t not in now]
-            run_stage(ex, bar, [t for t in todo if not failed])
-            if failed or not p.unsettled or not stage1:
-                break
-            p = plan(scene, out)
-            log("next round:\n" + p.describe())
-            if hasattr(bar, "total") and bar.total is not None:
-                bar.total += len([t for t in pending_of(p) if t.kind in SOURCES])
-        # the macroscale tasks, in rounds: those whose inputs exist, then those that waited for them (a rod seal's
-        # carried supply continues from its flooded task's strokes); what still waits is logged by the last round
-        stage = [t for t in pending_of(p) if t.kind not in SOURCES]
+    def run_rounds(ex, bar, stage):
+        """``stage`` in rounds: the tasks whose inputs exist, then those that waited for them; what still waits
+        (or everything left after a failure) is logged by the last call."""
         while stage and not failed:
             now = [t for t in stage if _ready(p, t)]
             if not now:
@@ -521,6 +502,20 @@ def run(scene: Scene, out, *, executor=None, shard=None, log=print, progress=Non
             run_stage(ex, bar, now)
             stage = [t for t in stage if t not in now]
         run_stage(ex, bar, stage)
+
+    with ctx as ex, _progress(len(pending_of(p)), disable) as bar:
+        while True:  # factor tables; with realizations = "auto", in rounds planned from the finished ones
+            stage1 = [t for t in pending_of(p) if t.kind in SOURCES]
+            # factor tasks that read others (a multiscale band reads the finer band's file) in rounds
+            run_rounds(ex, bar, stage1)
+            if failed or not p.unsettled or not stage1:
+                break
+            p = plan(scene, out)
+            log("next round:\n" + p.describe())
+            if hasattr(bar, "total") and bar.total is not None:
+                bar.total += len([t for t in pending_of(p) if t.kind in SOURCES])
+        # the macroscale tasks, in rounds (a rod seal's carried supply continues from its flooded task's strokes)
+        run_rounds(ex, bar, [t for t in pending_of(p) if t.kind not in SOURCES])
     if failed:
         raise StudyError(f"{len(failed)} task(s) failed: " + "; ".join(f"{i}: {type(e).__name__}: {e}" for i, e in failed)
                          + " (finished tasks are kept; fix and re-run to resume)", failed=failed)
