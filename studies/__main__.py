@@ -91,8 +91,9 @@ def main(argv=None):
           f"({time.perf_counter() - t5:.1f} s)")
     t6 = time.perf_counter()
     with make_executor("local", workers=2) as ex:
+        # gamma = 1 only: the scene's anisotropic variants take 5 x the points per band (docs/multiscale.md)
         mstore = multiscale_spectra.run(args.out, scenes=("fig1",), cell=args.multiscale_cell, realizations=1,
-                                        executor=ex, log=lambda *a: None)
+                                        isotropic=True, executor=ex, log=lambda *a: None)
     print(f"Fig. 1's spectrum whole (4.5 decades, gamma = 1), band by band on {args.multiscale_cell}^2 cells, one "
           f"realization and the band check -> {mstore}, {args.out}/multiscale_fig1.png "
           f"({time.perf_counter() - t6:.1f} s)")
