@@ -194,9 +194,8 @@ def run(out_dir, *, scenes=SCENES, cell=None, realizations=None, speeds=None, is
     for name in scenes:
         scene = load(name, cell=cell, realizations=realizations, speeds=speeds, isotropic=isotropic)
         log(f"{scene.name}: {scene.description}")
-        ctx = runner.make_executor("local", workers=2) if executor is None else _nullcontext(executor)
-        with ctx as ex:
-            store = runner.run(_tables_only(scene), out, executor=ex, log=log, progress=False)
+        # executor None: the runner's own local pool (2 workers)
+        store = runner.run(_tables_only(scene), out, executor=executor, log=log, progress=False)
         with h5py.File(store, "r") as f:
             tables = {v: FactorTable.from_hdf5(f[v]["multiscale"]) for v in scene.variants}
             bands = {v: json.loads(f[v]["multiscale"].attrs["bands"]) for v in scene.variants}
@@ -258,17 +257,6 @@ def summary(path) -> list:
                                f"{c['speed'][-1]:.3g} m/s, minimum {mu.min():.3f}"
                                + ("" if sealed is None else f"; sealed below {sealed['speed']:.3g} m/s"))
     return out
-
-
-class _nullcontext:
-    def __init__(self, x):
-        self.x = x
-
-    def __enter__(self):
-        return self.x
-
-    def __exit__(self, *a):
-        return False
 
 
 def table_markdown(results) -> str:
