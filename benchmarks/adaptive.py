@@ -17,7 +17,7 @@ Strategies, all timed in the same run (the machine is shared: compare the ratios
   domain check on a 4x domain with the same contact mesh; an estimate at every speed).
 
 For each adaptive row the cheapest uniform strategy whose achieved error (max over speeds and Tripp numbers) is at
-most the adaptive one is the cost at equal error, and ``ratio`` = its seconds over the adaptive seconds (> 1: the
+most the adaptive one (to EQUAL_ERROR_SLACK, EQUAL_ERROR_FLOOR) is the cost at equal error, and ``ratio`` = its seconds over the adaptive seconds (> 1: the
 adaptive scheme is cheaper).  Where no uniform pair is as accurate, the most accurate one is named and the ratio
 is marked as a lower bound.
 
@@ -55,6 +55,12 @@ def _fig1():
     return out
 
 
+# "equal error": a uniform strategy counts as accurate as the adaptive curve if its error is at most 5 % larger,
+# plus 1e-6 -- what the comparison cannot resolve: the adaptive value at speeds ending on 201 nodes is the same
+# 4x-domain extrapolate of 143 + 201 nodes as that uniform pair's, and the two differ by the Newton tolerance and
+# the warm-start path (8.50e-5 against 8.51e-5 on Fig. 1, measured), the references by their own error (~1e-6 on
+# Fig. 1, benchmarks.accuracy).  Without the slack that tie read as a 1.27x win for the adaptive scheme
+EQUAL_ERROR_SLACK, EQUAL_ERROR_FLOOR = 1.05, 1e-6
 REPEATS = 2  # interleaved repetitions (BENCH_ADAPTIVE_REPEATS); each strategy's time is its fastest
 
 # BENCH_ADAPTIVE_SCENE=cord: the same comparison on the O-ring cord's cylinder 2 (gamma = 1/8) at 31.1 / 93.3 /
@@ -95,7 +101,7 @@ def run(speeds=None, repeats=None):
     if scene not in ("fig1", "cord"):
         raise ValueError(f"BENCH_ADAPTIVE_SCENE = {scene!r}: 'fig1' or 'cord'")
     if scene == "fig1":
-        scenes, pairs, longer_pairs = _fig1(), PAIRS, PAIRS[:2]
+        scenes, pairs, longer_pairs = _fig1(), PAIRS, PAIRS
         ref = {g: np.array(reference(name, kw, speeds)["mu"]) for g, (name, kw) in scenes.items()}
     else:
         scenes, pairs, longer_pairs = _cord(), (), CORD_PAIRS
@@ -168,7 +174,7 @@ def run(speeds=None, repeats=None):
     for r in rows:
         if r["kind"] != "adaptive":
             continue
-        ok = [u for u in uniform if u["error"] <= r["error"]]
+        ok = [u for u in uniform if u["error"] <= EQUAL_ERROR_SLACK * r["error"] + EQUAL_ERROR_FLOOR]
         eq = min(ok, key=lambda u: u["seconds"]) if ok else min(uniform, key=lambda u: u["error"])
         r.update(equal_error_uniform=eq["strategy"], uniform_seconds=eq["seconds"], uniform_error=eq["error"],
                  ratio=eq["seconds"] / r["seconds"], ratio_is_lower_bound=not ok)

@@ -41,9 +41,13 @@ which leaves a domain error of higher order (measured on the smooth Fig. 1 cylin
 inlet changes mu by 6e-6 / 2.1e-4 at 1e-3 / 1 m/s, 8 -> 16 l by 1.3e-5 at 1 m/s, i.e. ~L^-4).  It is corrected and
 estimated, not assumed: a speed whose mesh estimate meets ``tol`` is solved once more, from its solution, on the
 same mesh continued to a domain DOMAIN_FACTOR = 4 x as long (:func:`extend_nodes`: the nodes inside the default
-domain are kept, cells beyond grow so that h / |x| is DOMAIN_RESOLUTION = 4 x the end cell's, a refinement
-consistent with the ladder), on its last two levels.  The shift of every column to the longer
-domain on the last level is added to the extrapolate (linear again: the parts still add up to mu), and
+domain are kept, cells beyond grow so that h / |x| is DOMAIN_RESOLUTION = 2 x the end cell's, a refinement
+consistent with the ladder), on its last two levels.  The value is the extrapolate of that longer-domain pair: the
+default domain's extrapolate plus the shift of every column extrapolated alike (linear again: the parts still add
+up to mu).  Adding the last level's shift raw, as before, left the continued cells' own mesh error in mu, and with
+DOMAIN_RESOLUTION = 4 that was most of the curve's error (Fig. 1, 15 speeds x 3 Tripp numbers, against
+``benchmarks.accuracy``'s references, measured: 3.7e-4 raw at resolution 4, 2.3e-4 raw at 2, 8.5e-5 extrapolated
+at 2, 6.7e-5 at 1, 8.4e-5 at 0.5; resolution 1 costs 14 % more time than 2), and
 ``domain_error`` -- sqrt 2 x the shift's change between the two levels (its mesh error, as for the two-level mesh
 estimate) plus the shift over FAR_REMAINDER = 4 - 1 (what lies beyond 4x the domain for an error ~ 1/L; ~L^-4 is
 measured) -- is added to the estimate.  Keeping the contact's nodes matters: the same node count spread over a
@@ -71,13 +75,16 @@ from .linecontact import LineContact, ReformationWarning, stribeck_table
 from .linefriction import PARTS as _PARTS
 from .stribeck import StribeckCurve, check_speeds
 
-__all__ = ["adaptive_stribeck", "AccuracyNotReached", "NODE_LADDER", "MESH_ORDER"]
+__all__ = ["adaptive_stribeck", "AccuracyNotReached", "NODE_LADDER", "MESH_ORDER", "SCHEME_VERSION"]
 
+# the scheme's version, part of a stored curve's identity (studies.runner): 2 since the value is the longer domain's
+# extrapolate with the continued cells at DOMAIN_RESOLUTION = 2 (before: the default domain's plus the raw shift, at 4)
+SCHEME_VERSION = 2
 # node counts of the mesh ladder (steps of sqrt 2): a small fixed set, so that meshes and kernels repeat
 NODE_LADDER = (51, 71, 101, 143, 201, 285, 401, 567, 801, 1133, 1601, 2265)
 MESH_ORDER = 2.0  # measured convergence order of mu in the number of nodes (module docstring)
 DOMAIN_FACTOR = 4.0  # the domain check's domain over the contact's (inlet and outlet both; module docstring)
-DOMAIN_RESOLUTION = 4.0  # the continued mesh's cells over the end cell's, relative to |x| (extend_nodes)
+DOMAIN_RESOLUTION = 2.0  # the continued mesh's cells over the end cell's, relative to |x| (extend_nodes; module docstring)
 # the domain error beyond DOMAIN_FACTOR x the domain over the shift to it, as 1 / (FACTOR^k - 1) for an error ~ L^-k:
 # k = 1 assumed (measured k ~ 4 with the far-field tails, module docstring), so the estimate errs large
 FAR_REMAINDER = DOMAIN_FACTOR - 1.0
@@ -279,13 +286,18 @@ def adaptive_stribeck(speeds, *, tol, radius, load, E_r, eta, tau1=0.0, factors=
                 # the domain: the same contact meshes continued to DOMAIN_FACTOR x the domain, on this level and the
                 # one before; the shift corrects mu, its change between the levels and the far remainder estimate it
                 d_now, d_before = domain_shift(k, level), domain_shift(k, level - 1)
-                R = {c: R[c] + d_now[c] for c in _EXTRAPOLATED}
+                # the value: the extrapolate of the longer domain's pair, i.e. the default domain's plus the shift
+                # extrapolated alike -- the shift's own mesh error (the continued far cells) is then removed too
+                # (Fig. 1, 15 speeds x 3 Tripp numbers, against benchmarks.accuracy's references, measured: 2.3e-4
+                # with the last level's shift added raw, 8.5e-5 with it extrapolated; DOMAIN_RESOLUTION = 2)
+                n0 = hist[k][level - 1][0]
+                R = {c: R[c] + richardson(d_before[c], d_now[c], n0, n) for c in _EXTRAPOLATED}
                 scale = max(abs(R["mu"]), 1e-300)
                 # the shift's own mesh error as a two-level change (order >= 1 covered), and what lies beyond
                 dom_last[k] = (TWO_LEVEL_FACTOR * abs(d_now["mu"] - d_before["mu"])
                                + abs(d_now["mu"]) / FAR_REMAINDER) / scale
                 est_last[k] = est + dom_last[k]
-                shift[k] = d_now["mu"] / scale
+                shift[k] = richardson(d_before["mu"], d_now["mu"], n0, n) / scale
                 if est_last[k] <= tol:
                     final[k] = (R, est_last[k], n, len(hist[k]), r, dom_last[k])
                     open_[k] = False

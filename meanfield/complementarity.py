@@ -181,6 +181,7 @@ def smoothing_newton(problem, z, *, D, fb_eps, n, tol=1e-8, max_iter=300, warm=F
     weak = np.ones_like(D)
     z_start = z.copy()
     it = 0
+    known = None  # (F, eps): the residual at the current z, when the line search already evaluated it
     # (merit, smoothing, restart from z_start, iteration cap of the phase)
     phases = ((weak, True, False, max_iter), (D, False, False, max_iter),  # settle, then polish
               (weak, False, True, max_iter), (D, False, False, max_iter))  # again, unsmoothed
@@ -190,14 +191,25 @@ def smoothing_newton(problem, z, *, D, fb_eps, n, tol=1e-8, max_iter=300, warm=F
     for Dm, smooth, start, cap in phases:
         if start:
             z = z_start.copy()
-        r_true = _merit(problem.system(z, eps=fb_eps, jac=False)[0], Dm)
+            known = None
+        if known is not None and known[1] == fb_eps:
+            r_true = _merit(known[0], Dm)
+        else:
+            r_true = _merit(problem.system(z, eps=fb_eps, jac=False)[0], Dm)
         since, phase_hist = it, []
         while it < max_iter:
             if it - since >= cap and not (cap == WARM_CAP and _converging(phase_hist) and it - since < 3 * cap):
                 break
             it += 1
             eps = max(fb_eps, min(1e-2, 0.1 * r_true)) if smooth else fb_eps
-            F, Jm = problem.system(z, eps=eps, jac=True)
+            # the residual at z is often known from the line search (same z, same eps): the Jacobian is then
+            # assembled only once the iterate is known not to be converged -- a converged solve's last iterate
+            # needs none (1 of the 4-5 iterates of a warm solve, measured)
+            if known is not None and known[1] == eps:
+                F, Jm = known[0], None
+            else:
+                F, Jm = problem.system(z, eps=eps, jac=True)
+            known = None
             r = _merit(F, Dm)
             F_true = problem.system(z, eps=fb_eps, jac=False)[0] if eps > fb_eps else F
             r_true = _merit(F_true, Dm)
@@ -213,6 +225,8 @@ def smoothing_newton(problem, z, *, D, fb_eps, n, tol=1e-8, max_iter=300, warm=F
                 break  # settled in the weak merit: on to the flux-weighted phase
             if it - since > 40 and r_true > 0.5 * phase_hist[-21]:
                 break  # stagnated: next phase
+            if Jm is None:
+                F, Jm = problem.system(z, eps=eps, jac=True)
             dz = newton_step(F, Jm)
             # step criterion: near the round-off floor of the residual (it is amplified by the conditioning
             # at low speed and by the steep p_cont(u)), a full Newton correction below 1e-8 of the solution
@@ -239,6 +253,7 @@ def smoothing_newton(problem, z, *, D, fb_eps, n, tol=1e-8, max_iter=300, warm=F
                     break
                 t *= 0.5
             z = zt
+            known = (Ft, eps)  # the residual at the new iterate, at this smoothing
     if it >= max_iter:
         raise _failed(NoConvergence("line-contact Newton did not converge", residual=hist[-1], iterations=it,
                                     history=hist), z)

@@ -78,6 +78,18 @@ class LocalFactors:
                 out.update(dpc=f["d_p_cont"] * sc.delta / sc.ps, dphis=f["d_phi_s"] * sc.delta)
         return out
 
+    def flow_nodes_faces(self, U, Uf, sc: Scales, *, deriv=True):
+        """``flow(U)`` and ``flow(Uf, faces=True)`` from one table lookup: the same values (each point is
+        interpolated on its own), one call's overhead instead of two -- the lookups were ~40 % of a rough line
+        contact's Newton iteration, most of it per call, not per point (profiled on Fig. 1's cylinder)."""
+        if self.source is None:
+            return self.flow(U, sc, deriv=deriv), self.flow(Uf, sc, faces=True, deriv=deriv)
+        n = U.size
+        both = self.flow(np.concatenate([U, Uf]), sc, deriv=deriv)
+        nodes = {k: v[:n] for k, v in both.items()}
+        faces = {k: both[k][n:] for k in (("phip", "dphip") if deriv else ("phip",))}
+        return nodes, faces
+
     def friction(self, U, sc: Scales, *, gap_cutoff=None):
         """The shear-stress factors and the contact area fraction (for the friction split of a solution);
         ``gap_cutoff`` (m): where the rim of the real contact ends (phi_f, phi_fs and the area that carries tau1
@@ -135,10 +147,9 @@ def film_flux(P, U, X, beta, factors: LocalFactors, sc: Scales, *, deriv=True, t
     fraction of the nodes (Elrod-Adams), which carries the Couette flux first-order upwind (a partial film's
     fraction is discontinuous at a reformation front, where a second-order extrapolation would overshoot);
     None for a full film."""
-    f = factors.flow(U, sc, deriv=deriv)
     dX = np.diff(X)
     Uf = 0.5 * (U[:-1] + U[1:])
-    ff = factors.flow(Uf, sc, faces=True, deriv=deriv)
+    f, ff = factors.flow_nodes_faces(U, Uf, sc, deriv=deriv)
     kf = Uf ** 3 * ff["phip"] / sc.lam
     # Couette flux (eq 5) with the table's own phi_s: the case B sign flip (eq 8) is already in the table
     C = U + sc.S * f["phis"]

@@ -50,6 +50,7 @@ import h5py
 import numpy as np
 
 from homog.io import atomic_h5, provenance
+from meanfield.adaptive import SCHEME_VERSION as ADAPTIVE_SCHEME
 
 from .scene import Scene
 from .sources import SOURCES, VariantPlan, load_topography
@@ -181,6 +182,8 @@ def _stribeck_tasks(scene, vp, inputs) -> list:
         payload["profiles"] = True
     if s.accuracy is not None:  # likewise: adaptive meshes per speed instead of the fixed ``nodes``
         payload["accuracy"] = s.accuracy
+        # the scheme's version is part of the curve: a curve stored by an earlier scheme is recomputed, not reused
+        payload["adaptive_scheme"] = ADAPTIVE_SCHEME
         del payload["nodes"]
     payload.update({k: x for k, x in inputs.items() if k != "q1"})
     cost = s.speeds.n * (_SECONDS_PER_SPEED_201 * s.nodes / 201 if s.accuracy is None else 0.1)

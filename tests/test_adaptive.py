@@ -153,3 +153,27 @@ def test_only_the_meshes_of_the_accepted_value_report_reformations():
         warnings.simplefilter("error", ReformationWarning)
         c = adaptive_stribeck(np.array([3.2e-6]), tol=1e-3, **CASE)
     assert c["reformations"][0] == 0 and c["nodes"][0] >= 143
+
+
+def test_the_value_is_the_longer_domains_extrapolate_within_its_measured_error(table):
+    # The value at a speed is the order-2 extrapolate of its last two meshes continued to the 4x domain (the
+    # default domain's extrapolate plus the shift, extrapolated alike).  Against an independent reference -- a
+    # domain 4x as long with its own mesh, Richardson of meshes as fine in the contact as 801 and 1133 nodes
+    # (benchmarks.accuracy's levels; its own change from the 567 / 801 pair is <= 2.1e-6 on this cylinder) --
+    # the achieved error at 0.32 and 3.2 m/s (where it is largest on this curve) was 1.21e-4 and 2.88e-4 with the
+    # last level's shift added raw and the continued cells at DOMAIN_RESOLUTION = 4, and is 1.2e-5 and 5.1e-5 now
+    # (measured with this test's own reference).  1e-4: 2x the larger now, below both errors of the old rule.
+    from benchmarks.accuracy import WIDE, _nodes_like
+
+    sp = np.array([0.32, 3.2])
+    c = adaptive_stribeck(sp, tol=1e-3, factors=table, **CASE)
+    kw = dict(factors=table, **CASE)
+    m = [_nodes_like(n, kw) for n in (801, 1133)]
+    ref = []
+    for k, v in enumerate(sp):
+        mus = [LineContact(nodes=n, inlet=4.0 * WIDE, outlet=1.6 * WIDE, **kw).solve(v, initial=c["results"][k]).mu
+               for n in m]
+        ref.append(richardson(mus[0], mus[1], m[0], m[1]))
+    err = np.abs(c["mu"] / np.array(ref) - 1)
+    assert np.all(err <= 1e-4), err
+    assert np.all(err <= c["mu_error"]), (err, c["mu_error"])  # and the estimate still bounds it
