@@ -86,8 +86,8 @@ MESH_ORDER = 2.0  # measured convergence order of mu in the number of nodes (mod
 DOMAIN_FACTOR = 4.0  # the domain check's domain over the contact's (inlet and outlet both; module docstring)
 DOMAIN_RESOLUTION = 2.0  # the continued mesh's cells over the end cell's, relative to |x| (extend_nodes; module docstring)
 # the domain error beyond DOMAIN_FACTOR x the domain over the shift to it, as 1 / (FACTOR^k - 1) for an error ~ L^-k:
-# k = 1 assumed (k ~ 4 measured on Fig. 1 up to 3.2 m/s; but 4x -> 16x shifts of up to 0.57 of the 1x -> 4x one, at
-# <= 2e-5, on Fig. 9 B and the smooth cylinder at 3-10 m/s: docs/adaptive.md, "The remainder beyond the 4x domain")
+# k = 1 assumed (k ~ 4 measured on Fig. 1 up to 3.2 m/s; but on the smooth cylinder at 10 m/s, on independent meshes,
+# the 4x -> 16x shift is 0.35 of the 1x -> 4x one, ~1e-5: docs/adaptive.md, "The remainder beyond the 4x domain")
 FAR_REMAINDER = DOMAIN_FACTOR - 1.0
 # two levels: the order-2 extrapolate's error over the raw change is 1/(r^2 - 1) ~ 1 at order 2 but 1.41 at order 1
 # (r = sqrt 2; the boundary regime converges at order ~1.1, measured: mu changes 5.5e-6 then 2.5e-6 from 143 to 571
