@@ -179,7 +179,7 @@ def reference(name, kw, speeds=SPEEDS, start=None, levels=None, family=""):
     cord at 93.3 N, cylinder 3, 1e-4 m/s took 102 Newton iterations (28.9 s) on 1197 nodes, from the adaptive
     curve's 801-node solution 7 (3.4 s), mu the same to 1e-8 (measured).  Without it, a Stribeck sweep on the
     coarsest level and each finer one from the level below."""
-    from meanfield.adaptive import richardson
+    from meanfield.adaptive import _warm, richardson
     from meanfield.linecontact import LineContact
 
     levels = ref_levels(name) if levels is None else tuple(levels)
@@ -207,9 +207,12 @@ def reference(name, kw, speeds=SPEEDS, start=None, levels=None, family=""):
         lc = LineContact(**kw, nodes=k, inlet=4.0 * WIDE, outlet=1.6 * WIDE)
         if prev is None:
             rs = lc.stribeck(speeds)["results"]
-        else:  # from the start; where Newton fails from it, from this level's mesh below (then cold)
-            rs = [_from_any(lc, v, (r,) if below is None else (r, b)) for v, r, b in
-                  zip(speeds, prev, below or [None] * len(speeds))]
+        else:
+            # from the start; where Newton fails from it, from the level below on this domain, then cold.  The cord
+            # at 155.5 N, cylinder 1, 1e-6 m/s: from the adaptive curve's 201-node solution the 1693-node level
+            # stagnated (4.7e-5 after 138 iterations), and so did the cold solve (measured)
+            starts = [(r,) for r in prev] if below is None else list(zip(prev, below))
+            rs = [_warm(lc, v, *st) for v, st in zip(speeds, starts)]
         below = rs
         mu.append(np.array([r.mu for r in rs]))
         if start is None:
@@ -224,21 +227,6 @@ def reference(name, kw, speeds=SPEEDS, start=None, levels=None, family=""):
         out.update(mu_prev=R_prev.tolist(), change=np.abs(R_prev / R - 1).tolist())
     _store(key, out)
     return out
-
-
-def _from_any(lc, v, starts):
-    """``lc`` solved at v from the first of ``starts`` Newton converges from, else cold.  The cord at 155.5 N,
-    cylinder 1, 1e-6 m/s: from the adaptive curve's 201-node solution the 1693-node reference level stagnated (4.7e-5
-    after 138 iterations) and so did the cold solve (measured); the level below on the same domain is the nearer
-    start there."""
-    from homog.errors import NoConvergence
-
-    for s in starts:
-        try:
-            return lc.solve(v, initial=s)
-        except NoConvergence:
-            continue
-    return lc.solve(v)
 
 
 def reference_error(ref):

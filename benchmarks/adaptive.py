@@ -195,5 +195,45 @@ def run(speeds=None, repeats=None):
     return rows
 
 
+def resolution_effect(resolutions=(4.0, 2.0, 1.0, 0.5)):
+    """The continued cells' resolution (``meanfield.adaptive.DOMAIN_RESOLUTION``) against the achieved error on
+    Fig. 1 (15 speeds x 3 Tripp numbers, the references of ``run``): the adaptive curves at tol 1e-3 and the uniform
+    143 + 201 pair on the 4x domain, its time as the cost of the finer cells.  ``python -c "from benchmarks.adaptive
+    import resolution_effect; resolution_effect()"`` (docs/adaptive.md, "Session 22")."""
+    import meanfield.adaptive as adaptive
+    from meanfield.adaptive import DOMAIN_FACTOR, _LongerDomain, _warm, adaptive_stribeck, richardson
+
+    from .accuracy import SPEEDS, reference
+
+    warnings.simplefilter("ignore", RuntimeWarning)
+    scenes = _fig1()
+    ref = {g: np.array(reference(name, kw, SPEEDS)["mu"]) for g, (name, kw) in scenes.items()}
+    default, rows = adaptive.DOMAIN_RESOLUTION, []
+    try:
+        for res in resolutions:
+            adaptive.DOMAIN_RESOLUTION = res
+            err = est = 0.0
+            bounded = True
+            for g, (_, kw) in scenes.items():
+                c = adaptive_stribeck(SPEEDS, tol=1e-3, **kw)
+                e = np.abs(c["mu"] / ref[g] - 1)
+                err, est = max(err, float(e.max())), max(est, float(c["mu_error"].max()))
+                bounded &= bool(np.all(e <= c["mu_error"]))
+            t = time.perf_counter()
+            for g, (_, kw) in scenes.items():
+                first = _LongerDomain(nodes=143, factor=DOMAIN_FACTOR, **kw).stribeck(SPEEDS)["results"]
+                lc = _LongerDomain(nodes=201, factor=DOMAIN_FACTOR, **kw)
+                second = [_warm(lc, v, r) for v, r in zip(SPEEDS, first)]
+                richardson(np.array([r.mu for r in first]), np.array([r.mu for r in second]), 143, 201)
+            rows.append(dict(resolution=res, adaptive_error=err, estimate=est, estimate_bounds_error=bounded,
+                             uniform_143_201_seconds=time.perf_counter() - t))
+            print(f"resolution {res:4g}: adaptive max error {err:.2e} (estimate <= {est:.2e}, bounds it: {bounded}); "
+                  f"uniform 143+201 on the 4x domain {rows[-1]['uniform_143_201_seconds']:.2f} s", flush=True)
+    finally:
+        adaptive.DOMAIN_RESOLUTION = default
+    print(f"-> {save('adaptive_resolution', dict(speeds=SPEEDS.tolist(), rows=rows))}")
+    return rows
+
+
 if __name__ == "__main__":
     run()

@@ -134,7 +134,7 @@ def richardson(coarse, fine, n_coarse, n_fine, p=MESH_ORDER):
     return fine + (fine - coarse) / ((n_fine / n_coarse) ** p - 1.0)
 
 
-def extend_nodes(X, *, inlet, outlet, resolution=DOMAIN_RESOLUTION, centre=0.0):
+def extend_nodes(X, *, inlet, outlet, resolution=None, centre=0.0):
     """The scaled nodes ``X`` continued beyond both ends to centre - inlet and centre + outlet (units of ell; centre:
     the dry contact's), the nodes of ``X`` kept.
 
@@ -143,6 +143,7 @@ def extend_nodes(X, *, inlet, outlet, resolution=DOMAIN_RESOLUTION, centre=0.0):
     resolution that shrinks with the mesh makes the continued mesh a consistent (second-order) refinement along the
     ladder, whose error the change between levels estimates.  A fixed growth would not refine the far cells."""
     X = np.asarray(X, dtype=float)
+    resolution = DOMAIN_RESOLUTION if resolution is None else resolution  # None: the module's, read at call time
     if not (0.0 < resolution <= 50.0):
         raise ValueError(f"resolution = {resolution!r}: must lie in (0, 50]")
 
@@ -183,12 +184,15 @@ def _columns(r):
     return {c: float(cols[c]) for c in _EXTRAPOLATED}
 
 
-def _warm(lc, v, prev):
-    """``lc`` solved at v from ``prev`` (the same speed on another mesh or domain); a cold solve where that fails."""
-    try:
-        return lc.solve(v, initial=prev)
-    except NoConvergence:
-        return lc.solve(v)
+def _warm(lc, v, *starts):
+    """``lc`` solved at v from the first of ``starts`` (the same speed on other meshes or domains) Newton converges
+    from; a cold solve where none does."""
+    for prev in starts:
+        try:
+            return lc.solve(v, initial=prev)
+        except NoConvergence:
+            continue
+    return lc.solve(v)
 
 
 def adaptive_stribeck(speeds, *, tol, radius, load, E_r, eta, tau1=0.0, factors=None, case="A",
@@ -291,14 +295,14 @@ def adaptive_stribeck(speeds, *, tol, radius, load, E_r, eta, tau1=0.0, factors=
                 # extrapolated alike -- the shift's own mesh error (the continued far cells) is then removed too
                 # (Fig. 1, 15 speeds x 3 Tripp numbers, against benchmarks.accuracy's references, measured: 2.3e-4
                 # with the last level's shift added raw, 8.5e-5 with it extrapolated; DOMAIN_RESOLUTION = 2)
-                n0 = hist[k][level - 1][0]
-                R = {c: R[c] + richardson(d_before[c], d_now[c], n0, n) for c in _EXTRAPOLATED}
+                d_ext = {c: richardson(d_before[c], d_now[c], hist[k][level - 1][0], n) for c in _EXTRAPOLATED}
+                R = {c: R[c] + d_ext[c] for c in _EXTRAPOLATED}
                 scale = max(abs(R["mu"]), 1e-300)
                 # the shift's own mesh error as a two-level change (order >= 1 covered), and what lies beyond
                 dom_last[k] = (TWO_LEVEL_FACTOR * abs(d_now["mu"] - d_before["mu"])
                                + abs(d_now["mu"]) / FAR_REMAINDER) / scale
                 est_last[k] = est + dom_last[k]
-                shift[k] = richardson(d_before["mu"], d_now["mu"], n0, n) / scale
+                shift[k] = d_ext["mu"] / scale
                 if est_last[k] <= tol:
                     final[k] = (R, est_last[k], n, len(hist[k]), r, dom_last[k])
                     open_[k] = False

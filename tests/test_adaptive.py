@@ -177,3 +177,20 @@ def test_the_value_is_the_longer_domains_extrapolate_within_its_measured_error(t
     err = np.abs(c["mu"] / np.array(ref) - 1)
     assert np.all(err <= 1e-4), err
     assert np.all(err <= c["mu_error"]), (err, c["mu_error"])  # and the estimate still bounds it
+
+
+def test_the_value_is_converged_in_the_continued_cells(table, monkeypatch):
+    # DOMAIN_RESOLUTION (the continued cells' h/|x| over the end cell's) is a numerical parameter with a default: mu
+    # must not depend on it beyond a small part of its own estimate.  Measured on this cylinder at 3.2 / 10 m/s,
+    # against the default 2: resolution 1 moves mu by 5.8e-6 / 1.9e-5 (0.011 / 0.044 of mu_error), 0.5 by 2.9e-6 /
+    # 2.7e-7; the old default 4 moved it by 6.6e-5 / 3.6e-4 (0.13 / 0.84 of mu_error).  0.1 of the estimate: 2.3x the
+    # largest move now, and the old default fails it at 10 m/s
+    import meanfield.adaptive as adaptive
+
+    sp = np.array([3.2, 10.0])
+    base = adaptive_stribeck(sp, tol=1e-3, factors=table, **CASE)
+    for res in (1.0, 0.5):
+        monkeypatch.setattr(adaptive, "DOMAIN_RESOLUTION", res)
+        c = adaptive_stribeck(sp, tol=1e-3, factors=table, **CASE)
+        move = np.abs(c["mu"] / base["mu"] - 1)
+        assert np.all(move <= 0.1 * base["mu_error"]), (res, move, base["mu_error"])
